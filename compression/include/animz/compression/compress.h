@@ -1,0 +1,48 @@
+// animz compression: turns a Clip into an .animz file (format: runtime/format.h, docs/FORMAT.md).
+#pragma once
+
+#include <animz/compression/clip.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace animz {
+
+enum class RotationFormat : uint8_t {
+  DropLargest,  // the default: the largest component is dropped (2 bits per block say which) and rebuilt
+  DropW,        // W is dropped and rebuilt; loses precision for joints turned close to 180 degrees
+};
+
+// Order of the bit-rate search's first pass over the joints.
+enum class SearchOrder : uint8_t { RootToLeaf, LeafToRoot };
+
+struct CompressSettings {
+  RotationFormat rotation_format = RotationFormat::DropLargest;
+  SearchOrder order = SearchOrder::RootToLeaf;
+  bool page_aligned = false;   // every block on a 4 KiB page, for memory mapping and streaming
+  bool embed_skeleton = true;  // joint names, parents and rest pose, so the file plays and inspects alone
+  uint32_t threads = 0;        // 0 = every core; the output is the same bytes whatever the count
+};
+
+struct CompressStats {
+  double seconds = 0.0;
+  uint32_t default_tracks = 0, constant_tracks = 0, animated_tracks = 0;
+  uint32_t repair_rounds = 0;  // verification passes that had to raise a rate (midpoints, cross-block blends)
+  double max_error = 0.0;      // metres, over every frame and midpoint, as the runtime decodes the file
+};
+
+// Compresses the clip so that every joint's error (error.h) stays at or below its threshold at every frame
+// and halfway between frames, as the runtime decodes and interpolates it. Validates the clip first. Throws
+// Error on invalid input. Cost: roughly O(frames x joints x depth), in parallel over 16-frame blocks.
+std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settings = {}, CompressStats* stats = nullptr);
+
+// Writes bytes to path through a temporary file in the same folder and a rename, so a crash or an
+// interrupted run never leaves a half-written file and never destroys an existing one. Throws Error.
+void write_file_atomic(const std::string& path, const std::vector<std::byte>& bytes);
+
+// Reads a whole file. Throws Error naming the path.
+std::vector<std::byte> read_file(const std::string& path);
+
+}  // namespace animz

@@ -1,0 +1,47 @@
+// animz compression: importers for glTF 2.0, BVH motion capture and ACL's raw clip format (.acl.sjson).
+// Every importer throws animz::Error with "file: where: what" on bad input and never crashes.
+#pragma once
+
+#include <animz/compression/clip.h>
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace animz {
+
+// A skinned triangle mesh, in the skeleton's object space (metres), for the viewer and the mesh error metric.
+struct SkinnedMesh {
+  std::vector<Vec3> positions;
+  std::vector<Vec3> normals;
+  std::vector<std::array<uint16_t, 4>> joints;  // skeleton joint indices
+  std::vector<std::array<float, 4>> weights;    // sum to 1
+  std::vector<uint32_t> indices;                // triangles
+  // Per skeleton joint, column-major 4x4: object space -> that joint's bind space. Identity for joints no skin uses.
+  std::vector<std::array<float, 16>> inverse_bind;
+};
+
+struct ImportOptions {
+  // Resampling rate for glTF; 0 keeps each clip's own rate when its keyframes are uniformly spaced, else 30 Hz.
+  float sample_rate = 0.0f;
+  // Metres per BVH unit; 0 guesses from the rest pose's height, assuming a human-sized character.
+  float bvh_unit = 0.0f;
+  // Joint names whose shell distance becomes 1 m.
+  std::vector<std::string> high_accuracy;
+};
+
+struct Import {
+  std::vector<Clip> clips;            // a glTF file gives one clip per animation
+  std::optional<SkinnedMesh> mesh;    // glTF only
+  std::vector<std::string> notes;     // what the importer chose or ignored (the BVH unit, channels skipped, ...)
+};
+
+// Picks the importer by extension: .gltf, .glb, .bvh, .acl.sjson (or .sjson).
+Import import_file(const std::string& path, const ImportOptions& options = {});
+
+Import import_gltf(const std::string& path, const ImportOptions& options = {});
+Import import_bvh(const std::string& path, const ImportOptions& options = {});
+Import import_acl_sjson(const std::string& path, const ImportOptions& options = {});
+
+}  // namespace animz

@@ -1,0 +1,135 @@
+#include <animz/runtime/detail/quantize.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "codec.h"
+
+namespace animz::codec {
+
+using namespace format;
+
+void prepare_rotation(const Quat* frames, uint32_t count, bool drop_largest, BlockSamples& out) {
+  uint32_t best = 3;
+  if (drop_largest) {
+    float best_min = -1.0f;
+    for (uint32_t c = 0; c < 4; ++c) {
+      float m = 2.0f;
+      for (uint32_t f = 0; f < count; ++f) m = std::min(m, std::fabs((&frames[f].x)[c]));
+      if (m > best_min) best_min = m, best = c;
+    }
+  }
+  out.dropped = best;
+  for (uint32_t f = 0; f < count; ++f) {
+    const float* q = &frames[f].x;
+    const float sign = q[best] < 0.0f ? -1.0f : 1.0f;
+    for (uint32_t c = 0; c < 4; ++c) out.v[c][f] = sign * q[c];
+  }
+}
+
+namespace {
+
+// The components a sub-track stores, in order, and their clip range indices.
+uint32_t kept_component(bool rotation, uint32_t dropped, uint32_t k) { return rotation && k >= dropped ? k + 1 : k; }
+
+}  // namespace
+
+void encode_track(const TrackPlan& sub, bool rotation, const BlockSamples& s, uint32_t frames, uint32_t rate,
+                  EncodedTrack& out) {
+  out = EncodedTrack{};
+  out.rate = rate;
+  const uint32_t bits = kBitRates[rate];
+  for (uint32_t k = 0; k < 3; ++k) {
+    const uint32_t c = kept_component(rotation, s.dropped, k);
+    const float cmin = sub.range_min[c], cext = sub.range_extent[c];
+    float vmin = s.v[c][0], vmax = s.v[c][0];
+    for (uint32_t f = 1; f < frames; ++f) vmin = std::min(vmin, s.v[c][f]), vmax = std::max(vmax, s.v[c][f]);
+    // Normalised against the clip range, in double so the outward rounding below is exact.
+    auto norm = [&](float v) { return cext > 0.0f ? (double(v) - cmin) / double(cext) : 0.0; };
+    float* dec = out.decoded[c];
+    if (rate == kRateFloat) {
+      for (uint32_t f = 0; f < frames; ++f) {
+        std::memcpy(&out.q[f * 3 + k], &s.v[c][f], 4);
+        dec[f] = s.v[c][f];
+      }
+      continue;
+    }
+    if (rate == kRateConstant) {
+      const double mid = std::clamp(0.5 * (norm(vmin) + norm(vmax)), 0.0, 1.0);
+      const uint32_t u = uint32_t(std::lround(mid * 65535.0));
+      out.record[2 * k] = uint8_t(u & 0xff);
+      out.record[2 * k + 1] = uint8_t(u >> 8);
+      const float v = detail::dequantize(detail::constant_affine(cmin, cext), u);
+      for (uint32_t f = 0; f < frames; ++f) dec[f] = v;
+      continue;
+    }
+    // The block range, rounded outward to 8 bits so every sample still normalises into [0, 1].
+    int lo = int(std::floor(std::clamp(norm(vmin), 0.0, 1.0) * 255.0));
+    int hi = int(std::ceil(std::clamp(norm(vmax), 0.0, 1.0) * 255.0));
+    lo = std::clamp(lo, 0, 255);
+    hi = std::clamp(hi, 0, 255);
+    if (hi == lo) {  // a zero extent could not hold the rounding of the minimum
+      if (hi < 255) ++hi; else --lo;
+    }
+    out.record[2 * k] = uint8_t(lo);
+    out.record[2 * k + 1] = uint8_t(hi - lo);
+    const detail::Affine a = detail::block_affine(cmin, cext, uint32_t(lo), uint32_t(hi - lo), bits);
+    const uint32_t levels = (1u << bits) - 1u;
+    for (uint32_t f = 0; f < frames; ++f) {
+      double qd = a.scale > 0.0f ? (double(s.v[c][f]) - a.offset) / a.scale : 0.0;
+      uint32_t q = uint32_t(std::clamp(std::lround(qd), 0l, long(levels)));
+      // Round to the integer whose decoded value is nearest, as float arithmetic decodes it.
+      float best = std::fabs(detail::dequantize(a, q) - s.v[c][f]);
+      for (uint32_t cand : {q - 1, q + 1})
+        if (cand <= levels) {
+          const float e = std::fabs(detail::dequantize(a, cand) - s.v[c][f]);
+          if (e < best) best = e, q = cand;
+        }
+      out.q[f * 3 + k] = q;
+      dec[f] = detail::dequantize(a, q);
+    }
+  }
+  if (rotation) {
+    const uint32_t a = kept_component(true, s.dropped, 0), b = kept_component(true, s.dropped, 1),
+                   c = kept_component(true, s.dropped, 2);
+    for (uint32_t f = 0; f < frames; ++f)
+      out.decoded[s.dropped][f] = detail::rebuild_component(out.decoded[a][f], out.decoded[b][f], out.decoded[c][f]);
+  }
+}
+
+namespace {
+
+struct BitWriter {
+  std::vector<uint8_t>& out;
+  uint64_t bit = 0;
+  void put(uint32_t value, uint32_t bits) {
+    for (uint32_t i = 0; i < bits; ++i, ++bit) {
+      if ((bit >> 3) >= out.size()) out.push_back(0);
+      if ((value >> i) & 1u) out[bit >> 3] |= uint8_t(1u << (bit & 7));
+    }
+  }
+};
+
+}  // namespace
+
+std::vector<uint8_t> write_block(const Plan& plan, uint32_t frames, const std::vector<EncodedTrack>& tracks,
+                                 const std::vector<BlockSamples>& samples) {
+  std::vector<uint8_t> out;
+  BitWriter header{out};
+  for (const EncodedTrack& t : tracks) header.put(t.rate, kRateBits);
+  if (plan.flags & kFlagDropLargest)
+    for (size_t i = 0; i < tracks.size(); ++i)
+      if (plan.animated[i] % 3 == kRotation) header.put(samples[i].dropped, 2);
+  out.resize((header.bit + 7) / 8);
+  for (const EncodedTrack& t : tracks) out.insert(out.end(), t.record, t.record + kRangeRecordBytes);
+  BitWriter body{out, uint64_t(out.size()) * 8};
+  for (const EncodedTrack& t : tracks) {
+    if (t.rate == kRateConstant) continue;
+    for (uint32_t i = 0; i < frames * 3; ++i) body.put(t.q[i], kBitRates[t.rate]);
+  }
+  out.resize((body.bit + 7) / 8);
+  return out;
+}
+
+}  // namespace animz::codec

@@ -1,0 +1,62 @@
+// The compressor's internal model of a clip being encoded (not part of the public API).
+#pragma once
+
+#include <animz/compression/clip.h>
+#include <animz/compression/compress.h>
+#include <animz/runtime/format.h>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace animz::codec {
+
+// What the classification decided for one sub-track, and what every block needs of it.
+struct TrackPlan {
+  format::TrackKind kind = format::kAnimated;
+  float value[3] = {0, 0, 0};  // constant: the stored components (rotations: the three kept)
+  uint32_t dropped = 3;        // constant rotation: the rebuilt component
+  float range_min[4] = {0, 0, 0, 0};  // animated: clip range per component
+  float range_extent[4] = {0, 0, 0, 0};
+};
+
+struct Plan {
+  uint32_t joints = 0, frames = 0, blocks = 0, flags = 0;
+  std::vector<TrackPlan> sub;          // joint * 3 + sub-track
+  std::vector<uint32_t> animated;     // sub-track indices of the animated ones, in file order
+};
+
+// One animated sub-track's samples in one block, ready to quantise: for rotations, every frame flipped so the
+// dropped component is non-negative.
+struct BlockSamples {
+  uint32_t dropped = 3;
+  float v[4][format::kBlockFrames] = {};
+};
+
+// One animated sub-track encoded at one rate: the 6-byte range record, the integer samples (3 per frame,
+// frame-major) and what the runtime will decode from them.
+struct EncodedTrack {
+  uint32_t rate = 0;
+  uint8_t record[format::kRangeRecordBytes] = {};
+  uint32_t q[3 * format::kBlockFrames] = {};
+  float decoded[4][format::kBlockFrames] = {};
+};
+
+// Chooses the dropped component for a block (the one whose smallest magnitude over the block is largest) and
+// flips each frame into that component's positive hemisphere.
+void prepare_rotation(const Quat* frames, uint32_t count, bool drop_largest, BlockSamples& out);
+
+// Encodes samples at rate (a format::kBitRates index) against the clip range; decoded is bit-exact with the
+// runtime's decoder.
+void encode_track(const TrackPlan& sub, bool rotation, const BlockSamples& samples, uint32_t frames, uint32_t rate,
+                  EncodedTrack& out);
+
+// The bytes of one block: rate nibbles, dropped components, range records, then the samples.
+std::vector<uint8_t> write_block(const Plan& plan, uint32_t frames, const std::vector<EncodedTrack>& tracks,
+                                 const std::vector<BlockSamples>& samples);
+
+// The whole file: metadata, block index and blocks.
+std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const CompressSettings& settings,
+                                  const std::vector<std::vector<uint8_t>>& blocks);
+
+}  // namespace animz::codec

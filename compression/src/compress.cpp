@@ -1,0 +1,325 @@
+#include <animz/compression/compress.h>
+#include <animz/runtime/clip_sampler.h>
+#include <animz/runtime/detail/quantize.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "codec.h"
+#include "parallel.h"
+#include "quat_math.h"
+#include "rate_search.h"
+
+namespace animz {
+
+using namespace format;
+using namespace codec;
+using qmath::DTransform;
+
+namespace {
+
+// The search aims this far inside each threshold so that float rounding in importers and in other tools'
+// arithmetic (which may differ from ours in the last bits) never tips a sample over.
+constexpr double kSearchMargin = 0.99;
+// Share of each threshold that constant and rest-pose tracks may spend; the rest is for quantisation.
+constexpr double kClassifyBudget = 0.5;
+
+Transform with_sub(Transform t, uint32_t s, const float* v) {
+  if (s == kRotation) t.rotation = {v[0], v[1], v[2], v[3]};
+  else if (s == kTranslation) t.translation = {v[0], v[1], v[2]};
+  else t.scale = {v[0], v[1], v[2]};
+  return t;
+}
+
+void get_sub(const Transform& t, uint32_t s, float* v) {
+  if (s == kRotation) v[0] = t.rotation.x, v[1] = t.rotation.y, v[2] = t.rotation.z, v[3] = t.rotation.w;
+  else if (s == kTranslation) v[0] = t.translation.x, v[1] = t.translation.y, v[2] = t.translation.z;
+  else v[0] = t.scale.x, v[1] = t.scale.y, v[2] = t.scale.z;
+}
+
+// Stored form of a constant rotation: three float components and the rebuilt one; returns the decoded value.
+void store_constant_rotation(const float q[4], TrackPlan& s, float decoded[4]) {
+  uint32_t big = 0;
+  for (uint32_t c = 1; c < 4; ++c)
+    if (std::fabs(q[c]) > std::fabs(q[big])) big = c;
+  const float sign = q[big] < 0.0f ? -1.0f : 1.0f;
+  for (uint32_t c = 0, k = 0; c < 4; ++c)
+    if (c != big) s.value[k++] = sign * q[c];
+  s.dropped = big;
+  detail::rebuild_rotation(s.value, big, decoded);
+}
+
+class Compressor {
+ public:
+  Compressor(const Clip& clip, const CompressSettings& settings) : clip_(clip), settings_(settings) {
+    plan_.joints = clip.joint_count();
+    plan_.frames = clip.frame_count;
+    plan_.blocks = (clip.frame_count + kBlockFrames - 1) / kBlockFrames;
+    plan_.flags = (settings.rotation_format == RotationFormat::DropLargest ? kFlagDropLargest : 0u) |
+                  (settings.page_aligned ? kFlagPageAligned : 0u);
+    plan_.sub.resize(size_t(plan_.joints) * 3);
+    const uint32_t n = plan_.joints;
+    ctx_.subtree.resize(n);
+    // Each joint joins its own subtree and every ancestor's; ascending order puts parents first.
+    for (uint32_t j = 0; j < n; ++j)
+      for (int32_t k = int32_t(j); k >= 0; k = clip.skeleton.parents[size_t(k)]) ctx_.subtree[size_t(k)].push_back(j);
+    ctx_.threshold.resize(n);
+    for (uint32_t j = 0; j < n; ++j) ctx_.threshold[j] = clip.joint_error[j].threshold * kSearchMargin;
+  }
+
+  std::vector<std::byte> run(CompressStats* stats) {
+    classify();
+    clip_ranges();
+    ctx_.clip = &clip_;
+    ctx_.plan = &plan_;
+    ctx_.order = settings_.order;
+    ctx_.track_of.assign(plan_.sub.size(), -1);
+    for (size_t i = 0; i < plan_.animated.size(); ++i) ctx_.track_of[plan_.animated[i]] = int32_t(i);
+    ctx_.chain.resize(plan_.joints);
+    for (uint32_t j = 0; j < plan_.joints; ++j) {
+      for (int32_t k = int32_t(j); k >= 0; k = clip_.skeleton.parents[size_t(k)])
+        for (uint32_t s = 0; s < 3; ++s)
+          if (ctx_.track_of[size_t(k) * 3 + s] >= 0) ctx_.chain[j].push_back(uint32_t(ctx_.track_of[size_t(k) * 3 + s]));
+    }
+
+    results_.resize(plan_.blocks);
+    blocks_.resize(plan_.blocks);
+    floors_.assign(plan_.blocks, {});
+    std::vector<uint32_t> todo(plan_.blocks);
+    for (uint32_t b = 0; b < plan_.blocks; ++b) todo[b] = b;
+    std::vector<std::byte> file;
+    uint32_t rounds = 0;
+    double max_error = 0.0;
+    for (;; ++rounds) {
+      parallel_for(uint32_t(todo.size()), settings_.threads, [&](uint32_t i) {
+        const uint32_t b = todo[i];
+        results_[b] = search_block(ctx_, b, floors_[b]);
+        blocks_[b] = write_block(plan_, std::min(kBlockFrames, plan_.frames - b * kBlockFrames), results_[b].tracks,
+                                 results_[b].samples);
+      });
+      file = write_file(plan_, clip_, settings_, blocks_);
+      todo = verify(file, max_error);
+      if (todo.empty() || rounds >= 16) break;
+    }
+    if (stats) {
+      stats->repair_rounds = rounds;
+      stats->max_error = max_error;
+      for (const TrackPlan& s : plan_.sub) {
+        stats->default_tracks += s.kind == kDefault;
+        stats->constant_tracks += s.kind == kConstant;
+        stats->animated_tracks += s.kind == kAnimated;
+      }
+    }
+    return file;
+  }
+
+ private:
+  // Decides, sub-track by sub-track from the root, which can be dropped (rest pose) or stored once
+  // (constant), by measuring the error that choice causes over the whole clip, with earlier decisions applied.
+  void classify() {
+    const uint32_t n = plan_.joints;
+    decided_.assign(clip_.samples.begin(), clip_.samples.end());
+    ctx_.base_local.assign(clip_.skeleton.rest.begin(), clip_.skeleton.rest.end());
+    std::vector<float> candidate(4);
+    for (uint32_t j = 0; j < n; ++j)
+      for (uint32_t s = 0; s < 3; ++s) {
+        TrackPlan& sub = plan_.sub[size_t(j) * 3 + s];
+        float rest[4], value[4];
+        get_sub(clip_.skeleton.rest[j], s, rest);
+        if (s == kRotation) {
+          TrackPlan tmp;
+          store_constant_rotation(rest, tmp, rest);
+        }
+        if (fits(j, s, rest)) {
+          sub.kind = kDefault;
+          commit(j, s, rest);
+          continue;
+        }
+        constant_candidate(j, s, sub, value);
+        if (fits(j, s, value)) {
+          sub.kind = kConstant;
+          commit(j, s, value);
+          continue;
+        }
+        sub.kind = kAnimated;
+        plan_.animated.push_back(j * 3 + s);
+      }
+  }
+
+  // A constant's value: the midpoint of each component's range, or the normalised mean rotation.
+  void constant_candidate(uint32_t j, uint32_t s, TrackPlan& sub, float* out) {
+    float v[4], first[4];
+    get_sub(clip_.at(0, j), s, first);
+    if (s == kRotation) {
+      double sum[4] = {0, 0, 0, 0};
+      for (uint32_t f = 0; f < plan_.frames; ++f) {
+        get_sub(clip_.at(f, j), s, v);
+        const double sign = v[0] * first[0] + v[1] * first[1] + v[2] * first[2] + v[3] * first[3] < 0 ? -1.0 : 1.0;
+        for (int c = 0; c < 4; ++c) sum[c] += sign * v[c];
+      }
+      const double len = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2] + sum[3] * sum[3]);
+      float q[4];
+      for (int c = 0; c < 4; ++c) q[c] = float(sum[c] / len);
+      store_constant_rotation(q, sub, out);
+      return;
+    }
+    float lo[3] = {first[0], first[1], first[2]}, hi[3] = {first[0], first[1], first[2]};
+    for (uint32_t f = 1; f < plan_.frames; ++f) {
+      get_sub(clip_.at(f, j), s, v);
+      for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], v[c]), hi[c] = std::max(hi[c], v[c]);
+    }
+    for (int c = 0; c < 3; ++c) sub.value[c] = out[c] = float(0.5 * (double(lo[c]) + double(hi[c])));
+  }
+
+  void commit(uint32_t j, uint32_t s, const float* v) {
+    for (uint32_t f = 0; f < plan_.frames; ++f) decided_[size_t(f) * plan_.joints + j] = with_sub(decided_[size_t(f) * plan_.joints + j], s, v);
+    ctx_.base_local[j] = with_sub(ctx_.base_local[j], s, v);
+  }
+
+  // Whether holding sub-track s of joint j at v for the whole clip keeps its subtree within the classification
+  // budget at every frame. Animated tracks fail within a few frames, so the early exit keeps this cheap.
+  bool fits(uint32_t j, uint32_t s, const float* v) {
+    const uint32_t n = plan_.joints;
+    const auto& parents = clip_.skeleton.parents;
+    std::vector<DTransform> raw(n), lossy(n);
+    std::vector<uint32_t> ancestors;
+    for (int32_t k = parents[j]; k >= 0; k = parents[size_t(k)]) ancestors.push_back(uint32_t(k));
+    for (uint32_t f = 0; f < plan_.frames; ++f) {
+      const size_t at = size_t(f) * n;
+      auto place = [&](uint32_t k, const Transform& decided) {
+        const int32_t p = parents[k];
+        const DTransform rk = qmath::widen(clip_.samples[at + k]), lk = qmath::widen(decided);
+        raw[k] = p < 0 ? rk : qmath::compose(raw[size_t(p)], rk);
+        lossy[k] = p < 0 ? lk : qmath::compose(lossy[size_t(p)], lk);
+      };
+      for (size_t a = ancestors.size(); a-- > 0;) place(ancestors[a], decided_[at + ancestors[a]]);
+      for (uint32_t k : ctx_.subtree[j]) {
+        place(k, k == j ? with_sub(decided_[at + k], s, v) : decided_[at + k]);
+        if (joint_error_d(raw[k], lossy[k], clip_.joint_error[k].shell_distance) > ctx_.threshold[k] * kClassifyBudget)
+          return false;
+      }
+    }
+    return true;
+  }
+
+  static double joint_error_d(const DTransform& a, const DTransform& b, double d) {
+    double e = 0.0;
+    const qmath::DVec3 axes[3] = {{d, 0, 0}, {0, d, 0}, {0, 0, d}};
+    for (const auto& v : axes) {
+      const auto pa = qmath::rotate(a.q, {a.s.x * v.x, a.s.y * v.y, a.s.z * v.z});
+      const auto pb = qmath::rotate(b.q, {b.s.x * v.x, b.s.y * v.y, b.s.z * v.z});
+      const double dx = pa.x + a.t.x - pb.x - b.t.x, dy = pa.y + a.t.y - pb.y - b.t.y, dz = pa.z + a.t.z - pb.z - b.t.z;
+      e = std::max(e, std::sqrt(dx * dx + dy * dy + dz * dz));
+    }
+    return e;
+  }
+
+  // Clip ranges of the animated sub-tracks: over every block's samples, rotations flipped as their blocks
+  // store them, counting only the components a block keeps.
+  void clip_ranges() {
+    std::vector<Quat> q(kBlockFrames);
+    for (uint32_t sub : plan_.animated) {
+      const uint32_t j = sub / 3, s = sub % 3;
+      float lo[4] = {INFINITY, INFINITY, INFINITY, INFINITY}, hi[4] = {-INFINITY, -INFINITY, -INFINITY, -INFINITY};
+      for (uint32_t b = 0; b < plan_.blocks; ++b) {
+        const uint32_t first = b * kBlockFrames, frames = std::min(kBlockFrames, plan_.frames - first);
+        BlockSamples bs;
+        if (s == kRotation) {
+          for (uint32_t f = 0; f < frames; ++f) q[f] = clip_.at(first + f, j).rotation;
+          prepare_rotation(q.data(), frames, plan_.flags & kFlagDropLargest, bs);
+        } else {
+          for (uint32_t f = 0; f < frames; ++f) {
+            float v[4];
+            get_sub(clip_.at(first + f, j), s, v);
+            for (int c = 0; c < 3; ++c) bs.v[c][f] = v[c];
+          }
+        }
+        for (uint32_t c = 0; c < (s == kRotation ? 4u : 3u); ++c) {
+          if (s == kRotation && c == bs.dropped) continue;
+          for (uint32_t f = 0; f < frames; ++f) lo[c] = std::min(lo[c], bs.v[c][f]), hi[c] = std::max(hi[c], bs.v[c][f]);
+        }
+      }
+      TrackPlan& st = plan_.sub[sub];
+      for (uint32_t c = 0; c < 4; ++c) {
+        if (lo[c] > hi[c]) lo[c] = hi[c] = 0.0f;  // never kept
+        float ext = hi[c] - lo[c];
+        while (lo[c] + ext < hi[c]) ext = std::nextafter(ext, INFINITY);
+        st.range_min[c] = lo[c];
+        st.range_extent[c] = ext;
+      }
+    }
+  }
+
+  // Decodes the file as the runtime will and measures every frame and midpoint. Returns the blocks that must
+  // be searched again, with raised floors.
+  std::vector<uint32_t> verify(const std::vector<std::byte>& file, double& max_error) {
+    ClipView view;
+    if (ClipView::open(file, view) != Status::Ok) throw Error(clip_.name + ": internal error: the written clip does not open");
+    const uint32_t n = plan_.joints, steps = plan_.frames > 1 ? 2 * plan_.frames - 1 : 1;
+    std::vector<std::vector<uint32_t>> bad(plan_.blocks);  // per block: violating (step, joint) pairs
+    std::vector<double> block_max(plan_.blocks, 0.0);
+    parallel_for(plan_.blocks, settings_.threads, [&](uint32_t b) {
+      ClipSampler sampler;
+      if (sampler.init(view, {}, clip_.skeleton.rest) != Status::Ok) throw Error(clip_.name + ": internal error: sampler");
+      std::vector<Transform> lossy(n), raw(n);
+      std::vector<DTransform> ro(n), lo(n);
+      const uint32_t begin = 2 * b * kBlockFrames, end = std::min(steps, 2 * (b + 1) * kBlockFrames);
+      for (uint32_t step = begin; step < end; ++step) {
+        const double t = step * 0.5 / clip_.sample_rate;
+        if (sampler.sample(t, Looping::Clamp, Rounding::None, lossy) != Status::Ok) throw Error(clip_.name + ": internal error: decode");
+        if (step & 1u) sample_local(clip_, t, Wrap::Clamp, raw.data());
+        else std::copy_n(&clip_.at(step / 2, 0), n, raw.data());
+        for (uint32_t j = 0; j < n; ++j) {
+          const int32_t p = clip_.skeleton.parents[j];
+          ro[j] = p < 0 ? qmath::widen(raw[j]) : qmath::compose(ro[size_t(p)], qmath::widen(raw[j]));
+          lo[j] = p < 0 ? qmath::widen(lossy[j]) : qmath::compose(lo[size_t(p)], qmath::widen(lossy[j]));
+          const double e = joint_error_d(ro[j], lo[j], clip_.joint_error[j].shell_distance);
+          block_max[b] = std::max(block_max[b], e);
+          if (e > clip_.joint_error[j].threshold * kSearchMargin) bad[b].push_back(j);
+        }
+      }
+    });
+    max_error = *std::max_element(block_max.begin(), block_max.end());
+    std::vector<uint32_t> redo;
+    for (uint32_t b = 0; b < plan_.blocks; ++b) {
+      if (bad[b].empty()) continue;
+      // A midpoint after the block's last frame blends in the next block: raise both.
+      for (uint32_t target : {b, b + 1}) {
+        if (target >= plan_.blocks) continue;
+        std::vector<uint8_t>& floor = floors_[target];
+        if (floor.empty()) {
+          floor.resize(plan_.animated.size());
+          for (size_t i = 0; i < floor.size(); ++i) floor[i] = uint8_t(results_[target].tracks[i].rate);
+        }
+        for (uint32_t j : bad[b])
+          for (uint32_t i : ctx_.chain[j]) floor[i] = uint8_t(std::min<uint32_t>(kRateFloat, results_[target].tracks[i].rate + 1));
+        if (redo.empty() || redo.back() != target) redo.push_back(target);
+      }
+    }
+    return redo;
+  }
+
+  const Clip& clip_;
+  const CompressSettings& settings_;
+  Plan plan_;
+  SearchContext ctx_;
+  std::vector<Transform> decided_;
+  std::vector<BlockResult> results_;
+  std::vector<std::vector<uint8_t>> blocks_;
+  std::vector<std::vector<uint8_t>> floors_;
+};
+
+}  // namespace
+
+std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settings, CompressStats* stats) {
+  const auto start = std::chrono::steady_clock::now();
+  validate(clip, clip.name.empty() ? "clip" : clip.name);
+  if (clip.joint_count() > kMaxJoints) throw Error(clip.name + ": more than 65535 joints");
+  Compressor c(clip, settings);
+  std::vector<std::byte> out = c.run(stats);
+  if (stats) stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace animz

@@ -1,0 +1,215 @@
+#include "rate_search.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace animz::codec {
+
+using namespace format;
+using qmath::DTransform;
+using qmath::DVec3;
+
+namespace {
+
+// Object-space position of the virtual vertex at distance d along local axis `axis`.
+inline DVec3 vertex(const DTransform& x, int axis, double d) {
+  const double qx = x.q.x, qy = x.q.y, qz = x.q.z, qw = x.q.w;
+  DVec3 c;
+  if (axis == 0)
+    c = {1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy + qw * qz), 2 * (qx * qz - qw * qy)};
+  else if (axis == 1)
+    c = {2 * (qx * qy - qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz + qw * qx)};
+  else
+    c = {2 * (qx * qz + qw * qy), 2 * (qy * qz - qw * qx), 1 - 2 * (qx * qx + qy * qy)};
+  const double s = (axis == 0 ? x.s.x : axis == 1 ? x.s.y : x.s.z) * d;
+  return {x.t.x + c.x * s, x.t.y + c.y * s, x.t.z + c.z * s};
+}
+
+class BlockSearch {
+ public:
+  BlockSearch(const SearchContext& ctx, uint32_t b) : ctx_(ctx), clip_(*ctx.clip), plan_(*ctx.plan) {
+    joints_ = plan_.joints;
+    first_ = b * kBlockFrames;
+    frames_ = std::min(kBlockFrames, plan_.frames - first_);
+    const size_t n = plan_.animated.size();
+    result_.samples.resize(n);
+    result_.tracks.resize(n);
+    std::vector<Quat> q(frames_);
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t sub = plan_.animated[i], j = sub / 3, s = sub % 3;
+      BlockSamples& out = result_.samples[i];
+      if (s == kRotation) {
+        for (uint32_t f = 0; f < frames_; ++f) q[f] = clip_.at(first_ + f, j).rotation;
+        prepare_rotation(q.data(), frames_, plan_.flags & kFlagDropLargest, out);
+      } else {
+        for (uint32_t f = 0; f < frames_; ++f) {
+          const Vec3& v = s == kTranslation ? clip_.at(first_ + f, j).translation : clip_.at(first_ + f, j).scale;
+          out.v[0][f] = v.x, out.v[1][f] = v.y, out.v[2][f] = v.z;
+        }
+      }
+    }
+    // Raw vertices, and the lossy state with every animated track at full float precision.
+    raw_vertex_.resize(size_t(frames_) * joints_ * 3);
+    local_.resize(size_t(frames_) * joints_);
+    object_.resize(size_t(frames_) * joints_);
+    scratch_.resize(size_t(frames_) * joints_);
+    std::vector<DTransform> raw(joints_);
+    for (uint32_t f = 0; f < frames_; ++f) {
+      for (uint32_t j = 0; j < joints_; ++j) {
+        const DTransform l = qmath::widen(clip_.at(first_ + f, j));
+        const int32_t p = clip_.skeleton.parents[j];
+        raw[j] = p < 0 ? l : qmath::compose(raw[size_t(p)], l);
+        const double d = clip_.joint_error[j].shell_distance;
+        for (int a = 0; a < 3; ++a) raw_vertex_[(size_t(f) * joints_ + j) * 3 + size_t(a)] = vertex(raw[j], a, d);
+        local_[size_t(f) * joints_ + j] = qmath::widen(ctx_.base_local[j]);
+      }
+    }
+    rate_.assign(n, kRateFloat);
+    for (size_t i = 0; i < n; ++i) {
+      encode_track(plan_.sub[plan_.animated[i]], plan_.animated[i] % 3 == kRotation, result_.samples[i], frames_,
+                   kRateFloat, result_.tracks[i]);
+      apply(uint32_t(i), result_.tracks[i], local_);
+    }
+    for (uint32_t f = 0; f < frames_; ++f)
+      for (uint32_t j = 0; j < joints_; ++j) {
+        const int32_t p = clip_.skeleton.parents[j];
+        const size_t at = size_t(f) * joints_;
+        object_[at + j] = p < 0 ? local_[at + j] : qmath::compose(object_[at + size_t(p)], local_[at + j]);
+      }
+  }
+
+  BlockResult run(const std::vector<uint8_t>& floor) {
+    const uint32_t n = uint32_t(rate_.size());
+    std::vector<uint32_t> order(n);
+    for (uint32_t i = 0; i < n; ++i) order[i] = ctx_.order == SearchOrder::RootToLeaf ? i : n - 1 - i;
+    auto lowest = [&](uint32_t i) -> uint32_t { return floor.empty() ? 0u : floor[i]; };
+
+    // First pass: each track in turn takes the lowest rate that keeps its subtree within a share of the
+    // bounds, given the tracks already decided and full precision for the rest. The share leaves room for the
+    // tracks decided after it.
+    for (uint32_t i : order) {
+      uint32_t lo = lowest(i), hi = kRateFloat;
+      while (lo < hi) {
+        const uint32_t mid = (lo + hi) / 2;
+        if (try_rate(i, mid, ctx_.first_pass_budget)) hi = mid;
+        else lo = mid + 1;
+      }
+      if (lo != rate_[i]) set_rate(i, lo);
+    }
+    // Second pass: lower any track a step while everything stays within bounds, until nothing moves.
+    for (int sweep = 0; sweep < 3; ++sweep) {
+      bool moved = false;
+      for (uint32_t i : order)
+        while (rate_[i] > lowest(i) && try_rate(i, rate_[i] - 1)) {
+          set_rate(i, rate_[i] - 1);
+          moved = true;
+        }
+      if (!moved) break;
+    }
+    return std::move(result_);
+  }
+
+ private:
+  // Writes an encoding's decoded values into track i's joint in every frame of `local`.
+  void apply(uint32_t i, const EncodedTrack& e, std::vector<DTransform>& local) const {
+    const uint32_t sub = plan_.animated[i], j = sub / 3, s = sub % 3;
+    for (uint32_t f = 0; f < frames_; ++f) {
+      DTransform& t = local[size_t(f) * joints_ + j];
+      if (s == kRotation)
+        t.q = {e.decoded[0][f], e.decoded[1][f], e.decoded[2][f], e.decoded[3][f]};
+      else if (s == kTranslation)
+        t.t = {e.decoded[0][f], e.decoded[1][f], e.decoded[2][f]};
+      else
+        t.s = {e.decoded[0][f], e.decoded[1][f], e.decoded[2][f]};
+    }
+  }
+
+  // Whether track i at `rate` keeps every joint of its subtree within bounds; on success the candidate's
+  // object transforms are left in scratch_ and its encoding in candidate_.
+  bool try_rate(uint32_t i, uint32_t rate, double budget = 1.0) {
+    const uint32_t sub = plan_.animated[i], j = sub / 3;
+    encode_track(plan_.sub[sub], sub % 3 == kRotation, result_.samples[i], frames_, rate, candidate_);
+    const std::vector<uint32_t>& tree = ctx_.subtree[j];
+    const auto& parents = clip_.skeleton.parents;
+    for (uint32_t f = 0; f < frames_; ++f) {
+      const size_t at = size_t(f) * joints_;
+      DTransform l = local_[at + j];
+      const uint32_t s = sub % 3;
+      if (s == kRotation)
+        l.q = {candidate_.decoded[0][f], candidate_.decoded[1][f], candidate_.decoded[2][f], candidate_.decoded[3][f]};
+      else if (s == kTranslation)
+        l.t = {candidate_.decoded[0][f], candidate_.decoded[1][f], candidate_.decoded[2][f]};
+      else
+        l.s = {candidate_.decoded[0][f], candidate_.decoded[1][f], candidate_.decoded[2][f]};
+      for (uint32_t k : tree) {
+        const int32_t p = parents[k];
+        const DTransform& local = k == j ? l : local_[at + k];
+        const DTransform* parent = p < 0 ? nullptr : (k == j ? &object_[at + size_t(p)] : &scratch_[at + size_t(p)]);
+        DTransform& o = scratch_[at + k];
+        o = parent ? qmath::compose(*parent, local) : local;
+        const double d = clip_.joint_error[k].shell_distance, limit = ctx_.threshold[k] * ctx_.threshold[k] * budget * budget;
+        for (int a = 0; a < 3; ++a) {
+          const DVec3 v = vertex(o, a, d), r = raw_vertex_[(at + k) * 3 + size_t(a)];
+          const double dx = v.x - r.x, dy = v.y - r.y, dz = v.z - r.z;
+          if (dx * dx + dy * dy + dz * dz > limit) return false;
+        }
+      }
+    }
+    last_try_ = i;
+    return true;
+  }
+
+  // Adopts rate for track i (the last successful try_rate when it matches; otherwise re-evaluates).
+  void set_rate(uint32_t i, uint32_t rate) {
+    if (last_try_ != i || candidate_.rate != rate) {
+      if (!try_rate(i, rate)) {
+        // Higher rates of other tracks may be needed; keep the state consistent regardless.
+        const uint32_t sub = plan_.animated[i];
+        encode_track(plan_.sub[sub], sub % 3 == kRotation, result_.samples[i], frames_, rate, candidate_);
+        apply(i, candidate_, local_);
+        rate_[i] = rate;
+        result_.tracks[i] = candidate_;
+        recompute_subtree(plan_.animated[i] / 3);
+        last_try_ = ~0u;
+        return;
+      }
+    }
+    apply(i, candidate_, local_);
+    const uint32_t j = plan_.animated[i] / 3;
+    for (uint32_t f = 0; f < frames_; ++f)
+      for (uint32_t k : ctx_.subtree[j]) object_[size_t(f) * joints_ + k] = scratch_[size_t(f) * joints_ + k];
+    rate_[i] = rate;
+    result_.tracks[i] = candidate_;
+    last_try_ = ~0u;
+  }
+
+  void recompute_subtree(uint32_t j) {
+    for (uint32_t f = 0; f < frames_; ++f) {
+      const size_t at = size_t(f) * joints_;
+      for (uint32_t k : ctx_.subtree[j]) {
+        const int32_t p = clip_.skeleton.parents[k];
+        object_[at + k] = p < 0 ? local_[at + k] : qmath::compose(object_[at + size_t(p)], local_[at + k]);
+      }
+    }
+  }
+
+  const SearchContext& ctx_;
+  const Clip& clip_;
+  const Plan& plan_;
+  uint32_t joints_ = 0, first_ = 0, frames_ = 0;
+  BlockResult result_;
+  std::vector<uint8_t> rate_;
+  std::vector<DVec3> raw_vertex_;
+  std::vector<DTransform> local_, object_, scratch_;
+  EncodedTrack candidate_;
+  uint32_t last_try_ = ~0u;
+};
+
+}  // namespace
+
+BlockResult search_block(const SearchContext& ctx, uint32_t b, const std::vector<uint8_t>& floor) {
+  BlockSearch s(ctx, b);
+  return s.run(floor);
+}
+
+}  // namespace animz::codec

@@ -1,0 +1,32 @@
+// The per-block bit-rate search (internal).
+#pragma once
+
+#include "codec.h"
+#include "quat_math.h"
+
+namespace animz::codec {
+
+// What a block's search needs from the clip, built once and shared by every block.
+struct SearchContext {
+  const Clip* clip = nullptr;
+  const Plan* plan = nullptr;
+  std::vector<Transform> base_local;            // per joint: rest or constant values, as decoded
+  std::vector<std::vector<uint32_t>> subtree;   // per joint: itself and its descendants, parents first
+  std::vector<std::vector<uint32_t>> chain;     // per joint: animated tracks of it and its ancestors
+  std::vector<int32_t> track_of;                // per sub-track: its animated track index, or -1
+  std::vector<double> threshold;                // per joint, metres, with the search's safety margin
+  SearchOrder order = SearchOrder::RootToLeaf;
+  double first_pass_budget = 0.5;               // share of each threshold the first pass may spend
+};
+
+// Per-block state: the samples of every animated track, and the chosen rates and encodings.
+struct BlockResult {
+  std::vector<BlockSamples> samples;
+  std::vector<EncodedTrack> tracks;
+};
+
+// Prepares the samples of block b and chooses the lowest rates that keep every joint within its threshold at
+// every frame of the block. `floor` (empty, or one rate per track) sets minimum rates, for repairs.
+BlockResult search_block(const SearchContext& ctx, uint32_t b, const std::vector<uint8_t>& floor);
+
+}  // namespace animz::codec

@@ -1,0 +1,21 @@
+// animz runtime: the checksum guarding the metadata and every block.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace animz {
+
+// A 32-bit hash of size bytes (8 bytes per step, multiply-xorshift mixing). Not cryptographic: it catches
+// corruption and truncation, not tampering. Cost: about 0.2 ns per byte.
+uint32_t checksum(const void* data, size_t size);
+
+}  // namespace animz
+
+namespace animz {
+
+// The checksum stored in a clip's header: over the metadata (metadata_size bytes from the file's start),
+// reading the checksum field itself as zero. Cost: as checksum(), plus a 64-byte copy.
+uint32_t metadata_checksum(const void* metadata, size_t metadata_size);
+
+}  // namespace animz

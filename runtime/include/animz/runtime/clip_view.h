@@ -1,0 +1,114 @@
+// animz runtime: a validated, read-only view of a compressed clip over bytes the caller owns.
+#pragma once
+
+#include <animz/runtime/format.h>
+#include <animz/runtime/transform.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+namespace animz {
+
+// Every runtime call reports failure through a Status; nothing in the runtime throws.
+enum class Status : uint8_t {
+  Ok,
+  Truncated,         // fewer bytes than the header or the block index says
+  BadMagic,          // not an .animz file
+  UnsupportedVersion,
+  Corrupt,           // a count, offset, flag or value is impossible
+  ChecksumMismatch,  // the metadata or a block does not match its checksum
+  BadArgument,       // the caller passed an out-of-range block, frame, buffer or span
+  NoRestPose,        // the clip drops rest-pose tracks, has no skeleton section and none was supplied
+  NotReady,          // streaming: the block is not resident yet
+  IoError,           // streaming: a read failed
+  OverBudget,        // streaming: the memory budget cannot hold another ring
+};
+
+// A short English description of a status, e.g. "block checksum mismatch".
+const char* describe(Status status);
+
+// An animated sub-track, in file order.
+struct AnimatedTrack {
+  uint16_t joint;
+  uint8_t sub_track;       // format::SubTrack
+  uint8_t range_components;  // clip range components: 3, or 4 for drop-largest rotations
+  uint32_t clip_range;     // index of its first (min, extent) float pair in the clip range section
+};
+
+// Where a block's bytes are in the file.
+struct BlockRange {
+  uint64_t offset = 0;
+  uint32_t size = 0;
+  uint32_t checksum = 0;
+};
+
+class ClipView {
+ public:
+  // Validates the header, every section and the block index (offsets increasing and inside file_size) and
+  // checks the metadata checksum. `bytes` must hold at least the metadata (metadata_size bytes); it may hold the
+  // whole file, in which case blocks can be read straight from it. Nothing is copied; bytes must outlive the
+  // view. Cost: O(joints + blocks), no allocation.
+  static Status open(std::span<const std::byte> bytes, ClipView& out);
+
+  uint32_t joint_count() const { return joint_count_; }
+  uint32_t frame_count() const { return frame_count_; }
+  uint32_t block_count() const { return block_count_; }
+  float sample_rate() const { return sample_rate_; }
+  // Seconds from the first frame to the last.
+  float duration() const { return frame_count_ > 1 ? float(frame_count_ - 1) / sample_rate_ : 0.0f; }
+  uint32_t flags() const { return flags_; }
+  uint32_t metadata_size() const { return metadata_size_; }
+  uint64_t file_size() const { return file_size_; }
+  uint64_t skeleton_hash() const { return skeleton_hash_; }
+  uint32_t animated_count() const { return animated_count_; }
+  uint32_t constant_count() const { return constant_count_; }
+
+  // First frame of block b and its frame count (16, or fewer for the last block).
+  uint32_t block_first_frame(uint32_t b) const { return b * format::kBlockFrames; }
+  uint32_t block_frames(uint32_t b) const;
+  BlockRange block_range(uint32_t b) const;
+  // The block's bytes when the view holds the whole file, else an empty span.
+  std::span<const std::byte> block_bytes(uint32_t b) const;
+
+  format::TrackKind kind(uint32_t joint, uint32_t sub_track) const;
+  // Fills out (animated_count() entries) with the animated sub-tracks in file order. Cost: O(joints).
+  Status animated_tracks(std::span<AnimatedTrack> out) const;
+  // Clip range pair i (see AnimatedTrack::clip_range): component minimum and extent.
+  void clip_range(uint32_t i, float& min, float& extent) const;
+  // Writes every constant sub-track's value into pose (joint_count entries); other sub-tracks are untouched.
+  Status apply_constants(std::span<Transform> pose) const;
+
+  // The embedded skeleton, when kFlagSkeleton is set.
+  bool has_skeleton() const { return skeleton_offset_ != 0; }
+  int32_t parent(uint32_t joint) const;
+  Transform rest(uint32_t joint) const;
+  std::string_view joint_name(uint32_t joint) const;
+
+  // Sizes of the sections, for `animz info`.
+  struct SectionSizes {
+    uint32_t header, kinds, constants, clip_ranges, block_index, skeleton;
+  };
+  SectionSizes section_sizes() const;
+
+  const std::byte* data() const { return bytes_; }
+  size_t size() const { return size_; }
+
+ private:
+  const std::byte* bytes_ = nullptr;
+  size_t size_ = 0;
+  uint32_t flags_ = 0, joint_count_ = 0, frame_count_ = 0, block_count_ = 0;
+  uint32_t animated_count_ = 0, constant_count_ = 0, metadata_size_ = 0;
+  float sample_rate_ = 0.0f;
+  uint64_t file_size_ = 0, skeleton_hash_ = 0;
+  uint32_t kinds_offset_ = 0, const_index_offset_ = 0, constants_offset_ = 0, ranges_offset_ = 0;
+  uint32_t block_index_offset_ = 0, skeleton_offset_ = 0, names_offset_ = 0, const_rotation_count_ = 0;
+};
+
+// FNV-1a 64 over the joint names, parents and rest pose: identifies the skeleton a clip was compressed for, so
+// an engine can check that its own skeleton matches. names and rest hold joint_count entries.
+uint64_t skeleton_hash(std::span<const std::string_view> names, std::span<const int32_t> parents,
+                       std::span<const Transform> rest);
+
+}  // namespace animz

@@ -1,0 +1,66 @@
+// animz runtime internals shared with the compressor: the arithmetic that turns stored integers back into
+// floats. The compressor evaluates candidates with these same functions, so what it measures is bit for bit
+// what the runtime plays. Every SIMD path repeats exactly these operations in this order.
+#pragma once
+
+#include <animz/runtime/format.h>
+
+#include <cmath>
+#include <cstdint>
+
+namespace animz::detail {
+
+// value = offset + scale * q, for an integer sample q.
+struct Affine {
+  float offset = 0.0f;
+  float scale = 0.0f;
+};
+
+inline constexpr float kInv255 = 1.0f / 255.0f;
+inline constexpr float kInv65535 = 1.0f / 65535.0f;
+
+// 1 / (2^bits - 1) for the quantised rates (3 to 16 bits).
+inline float inverse_levels(uint32_t bits) { return 1.0f / float((1u << bits) - 1u); }
+
+// The affine of an animated component in a block: the clip range narrowed by the block's 8-bit range, spread
+// over 2^bits - 1 steps.
+inline Affine block_affine(float clip_min, float clip_extent, uint32_t min_q, uint32_t extent_q, uint32_t bits) {
+  const float block_min = float(min_q) * kInv255;
+  const float block_extent = float(extent_q) * kInv255;
+  return {clip_min + clip_extent * block_min, (clip_extent * block_extent) * inverse_levels(bits)};
+}
+
+// The affine of a component constant within a block: a 16-bit value across the clip range.
+inline Affine constant_affine(float clip_min, float clip_extent) { return {clip_min, clip_extent * kInv65535}; }
+
+inline float dequantize(const Affine& a, uint32_t q) { return a.offset + a.scale * float(q); }
+
+// The dropped (largest, hence non-negative) component of a unit quaternion from the other three.
+inline float rebuild_component(float a, float b, float c) {
+  const float d = 1.0f - a * a - b * b - c * c;
+  return d > 0.0f ? std::sqrt(d) : 0.0f;
+}
+
+// A rotation from its three kept components (in x, y, z, w order, skipping `dropped`).
+inline void rebuild_rotation(const float kept[3], uint32_t dropped, float out[4]) {
+  uint32_t k = 0;
+  for (uint32_t c = 0; c < 4; ++c)
+    if (c != dropped) out[c] = kept[k++];
+  out[dropped] = rebuild_component(kept[0], kept[1], kept[2]);
+}
+
+// Reads `bits` (<= 32) bits at bit position `pos`, LSB first, from data of `size` bytes. The caller has checked
+// that pos + bits <= size * 8.
+inline uint32_t read_bits(const uint8_t* data, uint64_t size, uint64_t pos, uint32_t bits) {
+  const uint64_t byte = pos >> 3;
+  uint64_t word = 0;
+  if (byte + 8 <= size) {
+    for (int i = 7; i >= 0; --i) word = (word << 8) | data[byte + uint64_t(i)];  // compiles to one load
+  } else {
+    for (uint64_t i = size; i-- > byte;) word = (word << 8) | data[i];
+  }
+  word >>= (pos & 7u);
+  return bits == 32 ? uint32_t(word) : uint32_t(word & ((1ull << bits) - 1ull));
+}
+
+}  // namespace animz::detail

@@ -1,0 +1,69 @@
+// animz runtime: the .animz clip file layout, version 1. docs/FORMAT.md describes it byte by byte; this header
+// is the one definition both the writer (compression/) and the readers (runtime/, streaming/) use.
+// Everything is little-endian.
+#pragma once
+
+#include <cstdint>
+
+namespace animz::format {
+
+inline constexpr uint8_t kMagic[4] = {'A', 'N', 'M', 'Z'};
+inline constexpr uint16_t kVersion = 1;
+inline constexpr uint32_t kHeaderSize = 64;
+inline constexpr uint32_t kBlockFrames = 16;  // frames per block; the last block may be shorter
+inline constexpr uint32_t kPageSize = 4096;   // block alignment when kFlagPageAligned is set
+inline constexpr uint32_t kMaxJoints = 65535;
+
+// Header flags.
+inline constexpr uint32_t kFlagDropLargest = 1u << 0;  // animated rotations drop their largest component, else W
+inline constexpr uint32_t kFlagPageAligned = 1u << 1;  // every block starts on a kPageSize boundary
+inline constexpr uint32_t kFlagSkeleton = 1u << 2;     // the skeleton section (names, parents, rest pose) is present
+inline constexpr uint32_t kKnownFlags = kFlagDropLargest | kFlagPageAligned | kFlagSkeleton;
+
+// Byte offsets of the header fields.
+enum HeaderField : uint32_t {
+  kMagicOffset = 0,            // 4 bytes "ANMZ"
+  kVersionOffset = 4,          // u16
+  kHeaderSizeOffset = 6,       // u16, 64
+  kFlagsOffset = 8,            // u32
+  kJointCountOffset = 12,      // u32, 1..65535
+  kFrameCountOffset = 16,      // u32, >= 1
+  kSampleRateOffset = 20,      // f32, finite, > 0
+  kBlockCountOffset = 24,      // u32, ceil(frames / 16)
+  kAnimatedCountOffset = 28,   // u32, animated sub-tracks
+  kConstantCountOffset = 32,   // u32, constant sub-tracks
+  kMetadataSizeOffset = 36,    // u32, bytes before the first block: header, sections, block index, skeleton
+  kFileSizeOffset = 40,        // u64
+  kSkeletonHashOffset = 48,    // u64, skeleton_hash() of the skeleton the clip was made for
+  kSkeletonOffset = 56,        // u32, offset of the skeleton section, 0 when absent
+  kMetadataChecksumOffset = 60 // u32, checksum() of the metadata with this field read as 0
+};
+
+// A joint has three sub-tracks, in this order; sub-track s of joint j has index j * 3 + s.
+enum SubTrack : uint32_t { kRotation = 0, kTranslation = 1, kScale = 2 };
+
+// How a sub-track is stored (2 bits each in the kinds section).
+enum TrackKind : uint32_t {
+  kDefault = 0,   // equal to the rest pose within the bound: nothing stored
+  kConstant = 1,  // one float32 value for the whole clip
+  kAnimated = 2,  // per block: a bit rate, a range and samples
+};
+
+// The bit rates a block can give an animated sub-track, by 4-bit index. Bits per component per frame.
+// Index 0 stores one 16-bit value for the whole block (constant within the block); the last index stores
+// raw float32 samples with no range reduction.
+inline constexpr uint8_t kBitRates[16] = {0, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 32};
+inline constexpr uint32_t kRateCount = 16;
+inline constexpr uint32_t kRateConstant = 0;
+inline constexpr uint32_t kRateFloat = 15;
+inline constexpr uint32_t kRateBits = 4;      // bits per rate index in a block
+inline constexpr uint32_t kRangeBits = 8;     // bits per block range min and extent
+inline constexpr uint32_t kRangeRecordBytes = 6;  // 3 components x (u8 min, u8 extent), or 3 x u16 when constant
+
+// Components stored for an animated rotation's clip range: all four with kFlagDropLargest (blocks choose
+// which one to drop), else x, y, z.
+inline constexpr uint32_t clip_range_components(uint32_t flags, uint32_t sub_track) {
+  return sub_track == kRotation && (flags & kFlagDropLargest) ? 4u : 3u;
+}
+
+}  // namespace animz::format

@@ -1,0 +1,60 @@
+// animz runtime: poses at any time from decoded blocks.
+#pragma once
+
+#include <animz/runtime/block_decoder.h>
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace animz {
+
+enum class Looping : uint8_t {
+  Clamp,  // times before 0 or after the duration hold the first or last frame
+  Wrap,   // the clip repeats with period frame_count / sample_rate; the last frame blends back into the first
+};
+
+enum class Rounding : uint8_t {
+  None,     // interpolate between the two frames around t
+  Floor,    // the frame at or before t
+  Ceil,     // the frame at or after t
+  Nearest,  // the closer of the two
+};
+
+// Two frames and the blend between them: pose = lerp(frame_a, frame_b, alpha).
+struct SamplePoint {
+  uint32_t frame_a = 0;
+  uint32_t frame_b = 0;
+  float alpha = 0.0f;
+};
+
+// Where time t (seconds) falls in a clip of frame_count frames at sample_rate Hz. NaN counts as 0. Cost: O(1).
+SamplePoint locate(uint32_t frame_count, float sample_rate, double t, Looping looping, Rounding rounding = Rounding::None);
+
+// Interpolates poses from block buffers: nlerp on the shortest path for rotations, lerp for translation and
+// scale. Sub-tracks the clip stores as constant or rest pose come from a base pose built once at init().
+class Sampler {
+ public:
+  // Builds the base pose from the clip's constants and rest pose: rest_pose (joint_count transforms, e.g. the
+  // engine's bind pose) if given, else the clip's embedded skeleton. Fails with NoRestPose when the clip drops
+  // rest-pose sub-tracks and has neither. Allocates O(joints).
+  Status init(const ClipView& clip, std::span<const Transform> rest_pose = {});
+
+  // Writes the pose at p into out (joint_count transforms, local space). `a` must hold frame p.frame_a and `b`
+  // frame p.frame_b (pass the same buffer twice when one block holds both); else BadArgument and out is left
+  // untouched. Cost: O(joints), no allocation.
+  Status sample(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b, std::span<Transform> out) const;
+
+  // One joint only. Cost: O(1).
+  Status sample_joint(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b, uint32_t joint,
+                      Transform& out) const;
+
+  std::span<const Transform> base_pose() const { return base_; }
+
+ private:
+  std::vector<Transform> base_;
+  std::vector<AnimatedTrack> tracks_;
+  std::vector<uint32_t> joint_tracks_;  // per joint: first animated track (low 24 bits) and count (high 8)
+};
+
+}  // namespace animz

@@ -1,0 +1,157 @@
+#include <animz/runtime/block_decoder.h>
+#include <animz/runtime/checksum.h>
+#include <animz/runtime/detail/quantize.h>
+
+#include <cstring>
+
+#include "block_kernels.h"
+#include "byte_io.h"
+
+namespace animz {
+
+using namespace format;
+
+void BlockBuffer::reserve(const ClipView& clip) {
+  data_.assign(size_t(clip.animated_count()) * kTrackFloats, 0.0f);
+  clear();
+}
+
+Isa best_isa() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2")) return Isa::Avx2;
+  return Isa::Sse2;
+#else
+  return Isa::Scalar;
+#endif
+}
+
+const char* isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::Auto: return "auto";
+    case Isa::Scalar: return "scalar";
+    case Isa::Sse2: return "sse2";
+    case Isa::Avx2: return "avx2";
+  }
+  return "?";
+}
+
+Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
+  clip_ = &clip;
+  options_ = options;
+  const Isa best = best_isa();
+  isa_ = options.isa == Isa::Auto ? best : options.isa;
+  if (isa_ == Isa::Avx2 && best != Isa::Avx2) return Status::BadArgument;
+  if (isa_ == Isa::Sse2 && best == Isa::Scalar) return Status::BadArgument;
+  const uint32_t n = clip.animated_count();
+  tracks_.resize(n);
+  if (Status s = clip.animated_tracks(tracks_); s != Status::Ok) return s;
+  verified_.assign(clip.block_count(), 0);
+  rate_.assign(n, 0);
+  dropped_.assign(n, 0);
+  bit_.assign(n, 0);
+  affine_.assign(size_t(n) * 6, 0.0f);
+  return Status::Ok;
+}
+
+// Reads block b's rates and ranges into the per-track state, checking that every sample lies inside the block.
+Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
+  if (!clip_ || b >= clip_->block_count()) return Status::BadArgument;
+  const BlockRange range = clip_->block_range(b);
+  if (bytes.size() != range.size) return Status::BadArgument;
+  const auto* p = reinterpret_cast<const uint8_t*>(bytes.data());
+  if (options_.verify_checksums && !verified_[b]) {
+    if (checksum(p, bytes.size()) != range.checksum) return Status::ChecksumMismatch;
+    verified_[b] = 1;
+  }
+  const uint32_t n = uint32_t(tracks_.size());
+  const bool drop_largest = clip_->flags() & kFlagDropLargest;
+  uint32_t rotations = 0;
+  for (const AnimatedTrack& t : tracks_) rotations += t.sub_track == kRotation;
+  const uint64_t header_bits = uint64_t(n) * kRateBits + (drop_largest ? uint64_t(rotations) * 2 : 0);
+  const uint64_t header_bytes = (header_bits + 7) / 8;
+  const uint64_t ranges = header_bytes;
+  uint64_t bit = (ranges + uint64_t(n) * kRangeRecordBytes) * 8;
+  if (bit > uint64_t(bytes.size()) * 8) return Status::Corrupt;
+  const uint32_t frames = clip_->block_frames(b);
+  uint64_t drop_bit = uint64_t(n) * kRateBits;
+  for (uint32_t i = 0; i < n; ++i) {
+    const uint32_t rate = detail::read_bits(p, bytes.size(), uint64_t(i) * kRateBits, kRateBits);
+    const uint32_t bits = kBitRates[rate];
+    const AnimatedTrack& t = tracks_[i];
+    uint32_t dropped = 3;
+    if (t.sub_track == kRotation && drop_largest) {
+      dropped = detail::read_bits(p, bytes.size(), drop_bit, 2);
+      drop_bit += 2;
+    }
+    rate_[i] = uint8_t(rate);
+    dropped_[i] = uint8_t(dropped);
+    bit_[i] = bit;
+    bit += uint64_t(frames) * 3 * (rate == kRateConstant ? 0 : bits);
+    // Affines of the three stored components; their clip ranges skip the dropped one.
+    const uint8_t* rec = p + ranges + uint64_t(i) * kRangeRecordBytes;
+    for (uint32_t k = 0, c = 0; c < t.range_components && k < 3; ++c) {
+      if (t.sub_track == kRotation && c == dropped && t.range_components == 4) continue;
+      float mn, ext;
+      clip_->clip_range(t.clip_range + c, mn, ext);
+      detail::Affine a;
+      if (rate == kRateConstant)
+        a = {detail::dequantize(detail::constant_affine(mn, ext), uint32_t(rec[2 * k]) | (uint32_t(rec[2 * k + 1]) << 8)), 0.0f};
+      else if (rate != kRateFloat)
+        a = detail::block_affine(mn, ext, rec[2 * k], rec[2 * k + 1], bits);
+      affine_[size_t(i) * 6 + k * 2] = a.offset;
+      affine_[size_t(i) * 6 + k * 2 + 1] = a.scale;
+      ++k;
+    }
+  }
+  if (bit > uint64_t(bytes.size()) * 8) return Status::Corrupt;
+  return Status::Ok;
+}
+
+Status Decoder::decode_block(uint32_t b, std::span<const std::byte> bytes, BlockBuffer& out) {
+  if (Status s = parse(b, bytes); s != Status::Ok) return s;
+  if (out.capacity_tracks() < tracks_.size()) return Status::BadArgument;
+  const uint32_t frames = clip_->block_frames(b);
+  const kernels::BlockInput in{reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), frames};
+  for (uint32_t i = 0; i < tracks_.size(); ++i) {
+    const kernels::TrackInput t{kBitRates[rate_[i]], rate_[i] == kRateConstant, dropped_[i],
+                                tracks_[i].sub_track == kRotation, bit_[i], &affine_[size_t(i) * 6]};
+    float* dst = out.track(i);
+    if (isa_ == Isa::Avx2)
+      kernels::decode_track_avx2(in, t, dst);
+    else if (isa_ == Isa::Sse2)
+      kernels::decode_track_sse2(in, t, dst);
+    else
+      kernels::decode_track_scalar(in, t, 0, frames, dst);
+  }
+  out.block_ = b;
+  out.valid_ = (1u << frames) - 1u;
+  return Status::Ok;
+}
+
+Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint32_t frame, uint32_t count,
+                              BlockBuffer& out) {
+  if (Status s = parse(b, bytes); s != Status::Ok) return s;
+  const uint32_t frames = clip_->block_frames(b);
+  if (count == 0 || count > 2 || frame >= frames || frame + count > frames) return Status::BadArgument;
+  if (out.capacity_tracks() < tracks_.size()) return Status::BadArgument;
+  const kernels::BlockInput in{reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), frames};
+  for (uint32_t i = 0; i < tracks_.size(); ++i) {
+    const kernels::TrackInput t{kBitRates[rate_[i]], rate_[i] == kRateConstant, dropped_[i],
+                                tracks_[i].sub_track == kRotation, bit_[i], &affine_[size_t(i) * 6]};
+    kernels::decode_track_scalar(in, t, frame, frame + count, out.track(i));
+  }
+  if (out.block_ != b) out.valid_ = 0;
+  out.block_ = b;
+  out.valid_ |= ((1u << count) - 1u) << frame;
+  return Status::Ok;
+}
+
+Status Decoder::block_rates(uint32_t b, std::span<const std::byte> bytes, std::span<uint8_t> rates) {
+  if (rates.size() != tracks_.size()) return Status::BadArgument;
+  if (Status s = parse(b, bytes); s != Status::Ok) return s;
+  std::memcpy(rates.data(), rate_.data(), rates.size());
+  return Status::Ok;
+}
+
+}  // namespace animz

@@ -1,0 +1,33 @@
+// The inner loops of block decoding: one animated sub-track at a time, scalar, SSE2 and AVX2. All three
+// perform the same float operations in the same order (see detail/quantize.h), so they agree bit for bit.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace animz::kernels {
+
+struct BlockInput {
+  const uint8_t* data;
+  size_t size;
+  uint32_t frames;
+};
+
+struct TrackInput {
+  uint32_t bits;         // per component per frame; 32 = raw float32
+  bool constant;         // one value for the block: affine offsets hold it
+  uint32_t dropped;      // rebuilt rotation component (3 = w), unused for translation and scale
+  bool rotation;
+  uint64_t bit;          // first sample bit
+  const float* affine;   // 3 x (offset, scale)
+};
+
+// Writes frames [first, end) of the track into dst (4 x 16 floats, component-major).
+void decode_track_scalar(const BlockInput& in, const TrackInput& t, uint32_t first, uint32_t end, float* dst);
+void decode_track_sse2(const BlockInput& in, const TrackInput& t, float* dst);
+void decode_track_avx2(const BlockInput& in, const TrackInput& t, float* dst);
+
+// The component slot that kept component k of a track goes to.
+inline uint32_t slot(const TrackInput& t, uint32_t k) { return t.rotation && k >= t.dropped ? k + 1 : k; }
+
+}  // namespace animz::kernels

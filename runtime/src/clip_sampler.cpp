@@ -1,0 +1,62 @@
+#include <animz/runtime/clip_sampler.h>
+
+namespace animz {
+
+Status ClipSampler::init(const ClipView& clip, const DecoderOptions& options, std::span<const Transform> rest_pose) {
+  if (clip.size() < clip.file_size()) return Status::BadArgument;
+  if (Status s = decoder_.init(clip, options); s != Status::Ok) return s;
+  if (Status s = sampler_.init(clip, rest_pose); s != Status::Ok) return s;
+  for (BlockBuffer& b : buffers_) b.reserve(clip);
+  return Status::Ok;
+}
+
+Status ClipSampler::load(uint32_t frame, const BlockBuffer*& out) {
+  for (BlockBuffer& b : buffers_)
+    if (b.holds(frame) && b.valid_frames() == (1u << clip().block_frames(b.block())) - 1u) {
+      out = &b;
+      return Status::Ok;
+    }
+  BlockBuffer& b = buffers_[victim_];
+  victim_ ^= 1u;
+  const uint32_t block = frame / format::kBlockFrames;
+  if (Status s = decoder_.decode_block(block, b); s != Status::Ok) {
+    b.clear();
+    return s;
+  }
+  out = &b;
+  return Status::Ok;
+}
+
+Status ClipSampler::sample(double t, Looping looping, Rounding rounding, std::span<Transform> out) {
+  const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping, rounding);
+  const BlockBuffer *a = nullptr, *b = nullptr;
+  if (Status s = load(p.frame_a, a); s != Status::Ok) return s;
+  if (Status s = load(p.frame_b, b); s != Status::Ok) return s;
+  return sampler_.sample(p, *a, *b, out);
+}
+
+Status ClipSampler::sample_joint(double t, Looping looping, uint32_t joint, Transform& out) {
+  const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping);
+  const BlockBuffer *a = nullptr, *b = nullptr;
+  if (Status s = load(p.frame_a, a); s != Status::Ok) return s;
+  if (Status s = load(p.frame_b, b); s != Status::Ok) return s;
+  return sampler_.sample_joint(p, *a, *b, joint, out);
+}
+
+Status ClipSampler::seek(double t, Looping looping, Rounding rounding, std::span<Transform> out) {
+  const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping, rounding);
+  const uint32_t ba = p.frame_a / format::kBlockFrames, bb = p.frame_b / format::kBlockFrames;
+  const uint32_t fa = p.frame_a - ba * format::kBlockFrames, fb = p.frame_b - bb * format::kBlockFrames;
+  Status s;
+  if (ba == bb && fb >= fa) {  // fb is fa or fa + 1
+    if ((s = decoder_.decode_frames(ba, clip().block_bytes(ba), fa, fb - fa + 1, buffers_[0])) != Status::Ok) return s;
+    return sampler_.sample(p, buffers_[0], buffers_[0], out);
+  }
+  buffers_[0].clear();
+  buffers_[1].clear();
+  if ((s = decoder_.decode_frames(ba, clip().block_bytes(ba), fa, 1, buffers_[0])) != Status::Ok) return s;
+  if ((s = decoder_.decode_frames(bb, clip().block_bytes(bb), fb, 1, buffers_[1])) != Status::Ok) return s;
+  return sampler_.sample(p, buffers_[0], buffers_[1], out);
+}
+
+}  // namespace animz

@@ -1,0 +1,251 @@
+#include <animz/runtime/checksum.h>
+#include <animz/runtime/clip_view.h>
+
+#include <cmath>
+#include <cstring>
+
+#include <animz/runtime/detail/quantize.h>
+
+#include "byte_io.h"
+
+namespace animz {
+
+using namespace format;
+using io::load;
+
+const char* describe(Status s) {
+  switch (s) {
+    case Status::Ok: return "ok";
+    case Status::Truncated: return "file is truncated";
+    case Status::BadMagic: return "not an animz clip (bad magic)";
+    case Status::UnsupportedVersion: return "unsupported format version";
+    case Status::Corrupt: return "file is corrupt (impossible count, offset or value)";
+    case Status::ChecksumMismatch: return "checksum mismatch";
+    case Status::BadArgument: return "bad argument";
+    case Status::NoRestPose: return "clip needs a rest pose: it has no skeleton section and none was given";
+    case Status::NotReady: return "block not resident yet";
+    case Status::IoError: return "read error";
+    case Status::OverBudget: return "over the memory budget";
+  }
+  return "unknown status";
+}
+
+Status ClipView::open(std::span<const std::byte> bytes, ClipView& out) {
+  out = ClipView{};
+  const std::byte* p = bytes.data();
+  const uint64_t size = bytes.size();
+  if (size < 4 || std::memcmp(p, kMagic, 4) != 0) return size < 4 ? Status::Truncated : Status::BadMagic;
+  if (size < kHeaderSize) return Status::Truncated;
+  if (load<uint16_t>(p + kVersionOffset) != kVersion) return Status::UnsupportedVersion;
+  if (load<uint16_t>(p + kHeaderSizeOffset) != kHeaderSize) return Status::Corrupt;
+
+  ClipView v;
+  v.bytes_ = p;
+  v.size_ = size_t(size);
+  v.flags_ = load<uint32_t>(p + kFlagsOffset);
+  v.joint_count_ = load<uint32_t>(p + kJointCountOffset);
+  v.frame_count_ = load<uint32_t>(p + kFrameCountOffset);
+  v.sample_rate_ = load<float>(p + kSampleRateOffset);
+  v.block_count_ = load<uint32_t>(p + kBlockCountOffset);
+  v.animated_count_ = load<uint32_t>(p + kAnimatedCountOffset);
+  v.constant_count_ = load<uint32_t>(p + kConstantCountOffset);
+  v.metadata_size_ = load<uint32_t>(p + kMetadataSizeOffset);
+  v.file_size_ = load<uint64_t>(p + kFileSizeOffset);
+  v.skeleton_hash_ = load<uint64_t>(p + kSkeletonHashOffset);
+  const uint32_t skeleton_offset = load<uint32_t>(p + kSkeletonOffset);
+
+  if ((v.flags_ & ~kKnownFlags) != 0) return Status::Corrupt;
+  if (v.joint_count_ == 0 || v.joint_count_ > kMaxJoints || v.frame_count_ == 0) return Status::Corrupt;
+  if (!std::isfinite(v.sample_rate_) || !(v.sample_rate_ > 0.0f)) return Status::Corrupt;
+  if (v.block_count_ != (uint64_t(v.frame_count_) + kBlockFrames - 1) / kBlockFrames) return Status::Corrupt;
+  if (uint64_t(v.animated_count_) + v.constant_count_ > uint64_t(v.joint_count_) * 3) return Status::Corrupt;
+  if (v.metadata_size_ < kHeaderSize || v.file_size_ < v.metadata_size_) return Status::Corrupt;
+  if (size < v.metadata_size_) return Status::Truncated;
+
+  if (metadata_checksum(p, v.metadata_size_) != load<uint32_t>(p + kMetadataChecksumOffset))
+    return Status::ChecksumMismatch;
+
+  // Kinds: 2 bits per sub-track; every count must agree with the header.
+  uint64_t at = kHeaderSize;
+  v.kinds_offset_ = uint32_t(at);
+  const uint32_t sub_tracks = v.joint_count_ * 3;
+  at = io::align4(at + (uint64_t(sub_tracks) * 2 + 7) / 8);
+  if (at > v.metadata_size_) return Status::Corrupt;
+  uint32_t animated = 0, constant = 0, const_rot = 0;
+  uint64_t range_floats = 0;
+  for (uint32_t s = 0; s < sub_tracks; ++s) {
+    const uint32_t k = (uint32_t(load<uint8_t>(p + v.kinds_offset_ + s / 4)) >> ((s % 4) * 2)) & 3u;
+    if (k == 3) return Status::Corrupt;
+    if (k == kAnimated) {
+      ++animated;
+      range_floats += 2 * clip_range_components(v.flags_, s % 3);
+    } else if (k == kConstant) {
+      ++constant;
+      if (s % 3 == kRotation) ++const_rot;
+    }
+  }
+  if (animated != v.animated_count_ || constant != v.constant_count_) return Status::Corrupt;
+  v.const_rotation_count_ = const_rot;
+  v.const_index_offset_ = uint32_t(at);
+  at = io::align4(at + (uint64_t(const_rot) * 2 + 7) / 8);
+  v.constants_offset_ = uint32_t(at);
+  at += uint64_t(constant) * 12;
+  v.ranges_offset_ = uint32_t(at);
+  at += range_floats * 4;
+  v.block_index_offset_ = uint32_t(at);
+  at += uint64_t(v.block_count_) * 8 + 4;
+  if (at > v.metadata_size_) return Status::Corrupt;
+
+  for (uint32_t i = 0; i < constant * 3; ++i)
+    if (!std::isfinite(load<float>(p + v.constants_offset_ + i * 4))) return Status::Corrupt;
+  for (uint64_t i = 0; i < range_floats; ++i) {
+    const float x = load<float>(p + v.ranges_offset_ + i * 4);
+    if (!std::isfinite(x) || (i % 2 == 1 && x < 0.0f)) return Status::Corrupt;
+  }
+
+  // Block index: block_count + 1 increasing offsets from the end of the metadata to file_size, then checksums.
+  uint64_t prev = v.metadata_size_;
+  for (uint32_t b = 0; b <= v.block_count_; ++b) {
+    const uint64_t off = load<uint32_t>(p + v.block_index_offset_ + b * 4);
+    if (off < prev || (b == 0 && off != v.metadata_size_)) return Status::Corrupt;
+    if ((v.flags_ & kFlagPageAligned) && b < v.block_count_ && off % kPageSize != 0) return Status::Corrupt;
+    prev = off;
+  }
+  if (prev != v.file_size_) return Status::Corrupt;
+
+  if (v.flags_ & kFlagSkeleton) {
+    if (skeleton_offset != io::align4(at)) return Status::Corrupt;
+    uint64_t s = skeleton_offset + uint64_t(v.joint_count_) * (4 + 40);
+    if (s > v.metadata_size_) return Status::Corrupt;
+    for (uint32_t j = 0; j < v.joint_count_; ++j) {
+      const int32_t parent = load<int32_t>(p + skeleton_offset + j * 4);
+      if (parent < -1 || parent >= int32_t(j)) return Status::Corrupt;
+    }
+    for (uint32_t i = 0; i < v.joint_count_ * 10; ++i)
+      if (!std::isfinite(load<float>(p + skeleton_offset + v.joint_count_ * 4 + i * 4))) return Status::Corrupt;
+    v.names_offset_ = uint32_t(s);
+    for (uint32_t j = 0; j < v.joint_count_; ++j) {
+      if (s + 2 > v.metadata_size_) return Status::Corrupt;
+      s += 2 + load<uint16_t>(p + s);
+      if (s > v.metadata_size_) return Status::Corrupt;
+    }
+    v.skeleton_offset_ = skeleton_offset;
+  } else if (skeleton_offset != 0) {
+    return Status::Corrupt;
+  }
+  out = v;
+  return Status::Ok;
+}
+
+uint32_t ClipView::block_frames(uint32_t b) const {
+  const uint32_t first = b * kBlockFrames;
+  return b < block_count_ ? std::min(kBlockFrames, frame_count_ - first) : 0;
+}
+
+BlockRange ClipView::block_range(uint32_t b) const {
+  if (b >= block_count_) return {};
+  const uint32_t a = load<uint32_t>(bytes_ + block_index_offset_ + b * 4);
+  const uint32_t e = load<uint32_t>(bytes_ + block_index_offset_ + (b + 1) * 4);
+  const uint32_t h = load<uint32_t>(bytes_ + block_index_offset_ + (block_count_ + 1) * 4 + b * 4);
+  return {a, e - a, h};
+}
+
+std::span<const std::byte> ClipView::block_bytes(uint32_t b) const {
+  const BlockRange r = block_range(b);
+  if (r.offset + r.size > size_ || b >= block_count_) return {};
+  return {bytes_ + r.offset, r.size};
+}
+
+TrackKind ClipView::kind(uint32_t joint, uint32_t sub_track) const {
+  const uint32_t s = joint * 3 + sub_track;
+  return TrackKind((uint32_t(load<uint8_t>(bytes_ + kinds_offset_ + s / 4)) >> ((s % 4) * 2)) & 3u);
+}
+
+Status ClipView::animated_tracks(std::span<AnimatedTrack> out) const {
+  if (out.size() != animated_count_) return Status::BadArgument;
+  uint32_t i = 0, range = 0;
+  for (uint32_t j = 0; j < joint_count_; ++j)
+    for (uint32_t s = 0; s < 3; ++s)
+      if (kind(j, s) == kAnimated) {
+        const uint32_t n = clip_range_components(flags_, s);
+        out[i++] = {uint16_t(j), uint8_t(s), uint8_t(n), range};
+        range += n;
+      }
+  return Status::Ok;
+}
+
+void ClipView::clip_range(uint32_t i, float& min, float& extent) const {
+  min = load<float>(bytes_ + ranges_offset_ + i * 8);
+  extent = load<float>(bytes_ + ranges_offset_ + i * 8 + 4);
+}
+
+Status ClipView::apply_constants(std::span<Transform> pose) const {
+  if (pose.size() != joint_count_) return Status::BadArgument;
+  uint32_t c = 0, r = 0;
+  for (uint32_t j = 0; j < joint_count_; ++j)
+    for (uint32_t s = 0; s < 3; ++s) {
+      if (kind(j, s) != kConstant) continue;
+      float v[3];
+      std::memcpy(v, bytes_ + constants_offset_ + c * 12, 12);
+      ++c;
+      if (s == kRotation) {
+        const uint32_t dropped = (uint32_t(load<uint8_t>(bytes_ + const_index_offset_ + r / 4)) >> ((r % 4) * 2)) & 3u;
+        ++r;
+        float q[4];
+        detail::rebuild_rotation(v, dropped, q);
+        pose[j].rotation = {q[0], q[1], q[2], q[3]};
+      } else if (s == kTranslation) {
+        pose[j].translation = {v[0], v[1], v[2]};
+      } else {
+        pose[j].scale = {v[0], v[1], v[2]};
+      }
+    }
+  return Status::Ok;
+}
+
+int32_t ClipView::parent(uint32_t joint) const {
+  return has_skeleton() && joint < joint_count_ ? load<int32_t>(bytes_ + skeleton_offset_ + joint * 4) : -1;
+}
+
+Transform ClipView::rest(uint32_t joint) const {
+  Transform t;
+  if (has_skeleton() && joint < joint_count_) {
+    float v[10];
+    std::memcpy(v, bytes_ + skeleton_offset_ + joint_count_ * 4 + joint * 40, 40);
+    t = {{v[0], v[1], v[2], v[3]}, {v[4], v[5], v[6]}, {v[7], v[8], v[9]}};
+  }
+  return t;
+}
+
+std::string_view ClipView::joint_name(uint32_t joint) const {
+  if (!has_skeleton() || joint >= joint_count_) return {};
+  uint64_t s = names_offset_;
+  for (uint32_t j = 0; j < joint; ++j) s += 2 + load<uint16_t>(bytes_ + s);
+  return {reinterpret_cast<const char*>(bytes_ + s + 2), load<uint16_t>(bytes_ + s)};
+}
+
+ClipView::SectionSizes ClipView::section_sizes() const {
+  const uint32_t index_end = block_index_offset_ + block_count_ * 8 + 4;
+  return {kHeaderSize, const_index_offset_ - kinds_offset_, ranges_offset_ - const_index_offset_,
+          block_index_offset_ - ranges_offset_, index_end - block_index_offset_,
+          has_skeleton() ? metadata_size_ - skeleton_offset_ : 0};
+}
+
+uint64_t skeleton_hash(std::span<const std::string_view> names, std::span<const int32_t> parents,
+                       std::span<const Transform> rest) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  auto feed = [&h](const void* d, size_t n) {
+    const auto* c = static_cast<const unsigned char*>(d);
+    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 0x100000001b3ull;
+  };
+  for (size_t j = 0; j < names.size(); ++j) {
+    const uint32_t len = uint32_t(names[j].size());
+    feed(&len, 4);
+    feed(names[j].data(), names[j].size());
+    if (j < parents.size()) feed(&parents[j], 4);
+    if (j < rest.size()) feed(&rest[j], sizeof(Transform));
+  }
+  return h;
+}
+
+}  // namespace animz
