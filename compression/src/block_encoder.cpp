@@ -39,62 +39,76 @@ void encode_track(const TrackPlan& sub, bool rotation, const BlockSamples& s, ui
                   EncodedTrack& out) {
   out = EncodedTrack{};
   out.rate = rate;
-  const uint32_t bits = kBitRates[rate];
+  uint32_t comp[3];
+  float vmin[3], vmax[3];
   for (uint32_t k = 0; k < 3; ++k) {
-    const uint32_t c = kept_component(rotation, s.dropped, k);
-    const float cmin = sub.range_min[c], cext = sub.range_extent[c];
-    float vmin = s.v[c][0], vmax = s.v[c][0];
-    for (uint32_t f = 1; f < frames; ++f) vmin = std::min(vmin, s.v[c][f]), vmax = std::max(vmax, s.v[c][f]);
-    // Normalised against the clip range, in double so the outward rounding below is exact.
-    auto norm = [&](float v) { return cext > 0.0f ? (double(v) - cmin) / double(cext) : 0.0; };
-    float* dec = out.decoded[c];
-    if (rate == kRateFloat) {
+    comp[k] = kept_component(rotation, s.dropped, k);
+    vmin[k] = vmax[k] = s.v[comp[k]][0];
+    for (uint32_t f = 1; f < frames; ++f)
+      vmin[k] = std::min(vmin[k], s.v[comp[k]][f]), vmax[k] = std::max(vmax[k], s.v[comp[k]][f]);
+  }
+  // Normalised against the clip range, in double so the outward rounding below is exact.
+  auto norm = [&](uint32_t k, float v) {
+    const float cext = sub.range_extent[comp[k]];
+    return cext > 0.0f ? (double(v) - sub.range_min[comp[k]]) / double(cext) : 0.0;
+  };
+  if (rate == kRateFloat) {
+    for (uint32_t k = 0; k < 3; ++k) {
+      out.bits[k] = 32;
       for (uint32_t f = 0; f < frames; ++f) {
-        std::memcpy(&out.q[f * 3 + k], &s.v[c][f], 4);
-        dec[f] = s.v[c][f];
+        std::memcpy(&out.q[f * 3 + k], &s.v[comp[k]][f], 4);
+        out.decoded[comp[k]][f] = s.v[comp[k]][f];
       }
-      continue;
     }
-    if (rate == kRateConstant) {
-      const double mid = std::clamp(0.5 * (norm(vmin) + norm(vmax)), 0.0, 1.0);
+  } else if (rate == kRateConstant) {
+    for (uint32_t k = 0; k < 3; ++k) {
+      const double mid = std::clamp(0.5 * (norm(k, vmin[k]) + norm(k, vmax[k])), 0.0, 1.0);
       const uint32_t u = uint32_t(std::lround(mid * 65535.0));
       out.record[2 * k] = uint8_t(u & 0xff);
       out.record[2 * k + 1] = uint8_t(u >> 8);
-      const float v = detail::dequantize(detail::constant_affine(cmin, cext), u);
-      for (uint32_t f = 0; f < frames; ++f) dec[f] = v;
-      continue;
+      const float v = detail::dequantize(detail::constant_affine(sub.range_min[comp[k]], sub.range_extent[comp[k]]), u);
+      for (uint32_t f = 0; f < frames; ++f) out.decoded[comp[k]][f] = v;
     }
-    // The block range, rounded outward to 8 bits so every sample still normalises into [0, 1].
-    int lo = int(std::floor(std::clamp(norm(vmin), 0.0, 1.0) * 255.0));
-    int hi = int(std::ceil(std::clamp(norm(vmax), 0.0, 1.0) * 255.0));
-    lo = std::clamp(lo, 0, 255);
-    hi = std::clamp(hi, 0, 255);
-    if (hi == lo) {  // a zero extent could not hold the rounding of the minimum
-      if (hi < 255) ++hi; else --lo;
+  } else {
+    // Block ranges, rounded outward to 8 bits so every sample still normalises into [0, 1].
+    float extent[3];
+    for (uint32_t k = 0; k < 3; ++k) {
+      int lo = std::clamp(int(std::floor(std::clamp(norm(k, vmin[k]), 0.0, 1.0) * 255.0)), 0, 255);
+      int hi = std::clamp(int(std::ceil(std::clamp(norm(k, vmax[k]), 0.0, 1.0) * 255.0)), 0, 255);
+      if (hi == lo) {  // a zero extent could not hold the rounding of the minimum
+        if (hi < 255) ++hi; else --lo;
+      }
+      out.record[2 * k] = uint8_t(lo);
+      out.record[2 * k + 1] = uint8_t(hi - lo);
+      extent[k] = detail::block_extent(sub.range_extent[comp[k]], uint32_t(hi - lo));
     }
-    out.record[2 * k] = uint8_t(lo);
-    out.record[2 * k + 1] = uint8_t(hi - lo);
-    const detail::Affine a = detail::block_affine(cmin, cext, uint32_t(lo), uint32_t(hi - lo), bits);
-    const uint32_t levels = (1u << bits) - 1u;
-    for (uint32_t f = 0; f < frames; ++f) {
-      double qd = a.scale > 0.0f ? (double(s.v[c][f]) - a.offset) / a.scale : 0.0;
-      uint32_t q = uint32_t(std::clamp(std::lround(qd), 0l, long(levels)));
-      // Round to the integer whose decoded value is nearest, as float arithmetic decodes it.
-      float best = std::fabs(detail::dequantize(a, q) - s.v[c][f]);
-      for (uint32_t cand : {q - 1, q + 1})
-        if (cand <= levels) {
-          const float e = std::fabs(detail::dequantize(a, cand) - s.v[c][f]);
-          if (e < best) best = e, q = cand;
-        }
-      out.q[f * 3 + k] = q;
-      dec[f] = detail::dequantize(a, q);
+    uint32_t bits[3];
+    detail::component_bits(extent, kBitRates[rate], bits);
+    for (uint32_t k = 0; k < 3; ++k) {
+      out.bits[k] = uint8_t(bits[k]);
+      const detail::Affine a = detail::block_affine(sub.range_min[comp[k]], sub.range_extent[comp[k]], out.record[2 * k],
+                                                    out.record[2 * k + 1], bits[k]);
+      const uint32_t levels = bits[k] ? (1u << bits[k]) - 1u : 0u;
+      for (uint32_t f = 0; f < frames; ++f) {
+        const float v = s.v[comp[k]][f];
+        const double qd = a.scale > 0.0f ? (double(v) - a.offset) / a.scale : 0.0;
+        uint32_t q = uint32_t(std::clamp(std::lround(qd), 0l, long(levels)));
+        // Keep the integer whose decoded value is nearest, as float arithmetic decodes it.
+        float best = std::fabs(detail::dequantize(a, q) - v);
+        for (uint32_t cand : {q - 1, q + 1})
+          if (cand <= levels) {
+            const float e = std::fabs(detail::dequantize(a, cand) - v);
+            if (e < best) best = e, q = cand;
+          }
+        out.q[f * 3 + k] = q;
+        out.decoded[comp[k]][f] = detail::dequantize(a, q);
+      }
     }
   }
   if (rotation) {
-    const uint32_t a = kept_component(true, s.dropped, 0), b = kept_component(true, s.dropped, 1),
-                   c = kept_component(true, s.dropped, 2);
+    const uint32_t w = s.dropped;
     for (uint32_t f = 0; f < frames; ++f)
-      out.decoded[s.dropped][f] = detail::rebuild_component(out.decoded[a][f], out.decoded[b][f], out.decoded[c][f]);
+      out.decoded[w][f] = detail::rebuild_component(out.decoded[comp[0]][f], out.decoded[comp[1]][f], out.decoded[comp[2]][f]);
   }
 }
 
@@ -126,7 +140,7 @@ std::vector<uint8_t> write_block(const Plan& plan, uint32_t frames, const std::v
   BitWriter body{out, uint64_t(out.size()) * 8};
   for (const EncodedTrack& t : tracks) {
     if (t.rate == kRateConstant) continue;
-    for (uint32_t i = 0; i < frames * 3; ++i) body.put(t.q[i], kBitRates[t.rate]);
+    for (uint32_t i = 0; i < frames * 3; ++i) body.put(t.q[i], t.bits[i % 3]);
   }
   out.resize((body.bit + 7) / 8);
   return out;

@@ -37,6 +37,7 @@ struct BlockSamples {
 // frame-major) and what the runtime will decode from them.
 struct EncodedTrack {
   uint32_t rate = 0;
+  uint8_t bits[3] = {};  // per stored component (see detail::component_bits)
   uint8_t record[format::kRangeRecordBytes] = {};
   uint32_t q[3 * format::kBlockFrames] = {};
   float decoded[4][format::kBlockFrames] = {};

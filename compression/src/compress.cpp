@@ -119,18 +119,14 @@ class Compressor {
   // (constant), by measuring the error that choice causes over the whole clip, with earlier decisions applied.
   void classify() {
     const uint32_t n = plan_.joints;
-    decided_.assign(clip_.samples.begin(), clip_.samples.end());
     ctx_.base_local.assign(clip_.skeleton.rest.begin(), clip_.skeleton.rest.end());
     std::vector<float> candidate(4);
     for (uint32_t j = 0; j < n; ++j)
       for (uint32_t s = 0; s < 3; ++s) {
         TrackPlan& sub = plan_.sub[size_t(j) * 3 + s];
+        // The runtime plays a dropped sub-track as the rest pose itself, so that is the candidate.
         float rest[4], value[4];
         get_sub(clip_.skeleton.rest[j], s, rest);
-        if (s == kRotation) {
-          TrackPlan tmp;
-          store_constant_rotation(rest, tmp, rest);
-        }
         if (fits(j, s, rest)) {
           sub.kind = kDefault;
           commit(j, s, rest);
@@ -172,35 +168,50 @@ class Compressor {
     for (int c = 0; c < 3; ++c) sub.value[c] = out[c] = float(0.5 * (double(lo[c]) + double(hi[c])));
   }
 
-  void commit(uint32_t j, uint32_t s, const float* v) {
-    for (uint32_t f = 0; f < plan_.frames; ++f) decided_[size_t(f) * plan_.joints + j] = with_sub(decided_[size_t(f) * plan_.joints + j], s, v);
-    ctx_.base_local[j] = with_sub(ctx_.base_local[j], s, v);
-  }
+  void commit(uint32_t j, uint32_t s, const float* v) { ctx_.base_local[j] = with_sub(ctx_.base_local[j], s, v); }
 
   // Whether holding sub-track s of joint j at v for the whole clip keeps its subtree within the classification
   // budget at every frame. Animated tracks fail within a few frames, so the early exit keeps this cheap.
   bool fits(uint32_t j, uint32_t s, const float* v) {
     const uint32_t n = plan_.joints;
+    const uint32_t width = s == kRotation ? 4 : 3;
+    // Values identical to the candidate change nothing: the state stays as earlier decisions left it.
+    bool same = true;
+    for (uint32_t f = 0; f < plan_.frames && same; ++f) {
+      float x[4];
+      get_sub(clip_.at(f, j), s, x);
+      same = std::equal(x, x + width, v);
+    }
+    if (same) return true;
     const auto& parents = clip_.skeleton.parents;
     std::vector<DTransform> raw(n), lossy(n);
     std::vector<uint32_t> ancestors;
     for (int32_t k = parents[j]; k >= 0; k = parents[size_t(k)]) ancestors.push_back(uint32_t(k));
     for (uint32_t f = 0; f < plan_.frames; ++f) {
-      const size_t at = size_t(f) * n;
       auto place = [&](uint32_t k, const Transform& decided) {
         const int32_t p = parents[k];
-        const DTransform rk = qmath::widen(clip_.samples[at + k]), lk = qmath::widen(decided);
-        raw[k] = p < 0 ? rk : qmath::compose(raw[size_t(p)], rk);
-        lossy[k] = p < 0 ? lk : qmath::compose(lossy[size_t(p)], lk);
+        const DTransform r = qmath::widen(clip_.at(f, k)), l = qmath::widen(decided);
+        raw[k] = p < 0 ? r : qmath::compose(raw[size_t(p)], r);
+        lossy[k] = p < 0 ? l : qmath::compose_unnormalized(lossy[size_t(p)], l);
       };
-      for (size_t a = ancestors.size(); a-- > 0;) place(ancestors[a], decided_[at + ancestors[a]]);
+      for (size_t a = ancestors.size(); a-- > 0;) place(ancestors[a], decided(f, ancestors[a]));
       for (uint32_t k : ctx_.subtree[j]) {
-        place(k, k == j ? with_sub(decided_[at + k], s, v) : decided_[at + k]);
+        place(k, k == j ? with_sub(decided(f, k), s, v) : decided(f, k));
         if (joint_error_d(raw[k], lossy[k], clip_.joint_error[k].shell_distance) > ctx_.threshold[k] * kClassifyBudget)
           return false;
       }
     }
     return true;
+  }
+
+  // Joint k's local transform at frame f with the classification decisions so far applied.
+  Transform decided(uint32_t f, uint32_t k) const {
+    Transform t = clip_.at(f, k);
+    const Transform& base = ctx_.base_local[k];
+    if (plan_.sub[size_t(k) * 3 + kRotation].kind != kAnimated) t.rotation = base.rotation;
+    if (plan_.sub[size_t(k) * 3 + kTranslation].kind != kAnimated) t.translation = base.translation;
+    if (plan_.sub[size_t(k) * 3 + kScale].kind != kAnimated) t.scale = base.scale;
+    return t;
   }
 
   static double joint_error_d(const DTransform& a, const DTransform& b, double d) {
@@ -304,7 +315,6 @@ class Compressor {
   const CompressSettings& settings_;
   Plan plan_;
   SearchContext ctx_;
-  std::vector<Transform> decided_;
   std::vector<BlockResult> results_;
   std::vector<std::vector<uint8_t>> blocks_;
   std::vector<std::vector<uint8_t>> floors_;

@@ -55,6 +55,18 @@ inline DTransform compose(const DTransform& parent, const DTransform& local) {
   return o;
 }
 
+// compose() without renormalising the rotation, for the compressor's searches: the product of unit
+// quaternions drifts from unit length by ~1e-16, far below what the search resolves; final measurements
+// use compose().
+inline DTransform compose_unnormalized(const DTransform& parent, const DTransform& local) {
+  DTransform o;
+  o.q = mul(parent.q, local.q);
+  const DVec3 r = rotate(parent.q, {parent.s.x * local.t.x, parent.s.y * local.t.y, parent.s.z * local.t.z});
+  o.t = {parent.t.x + r.x, parent.t.y + r.y, parent.t.z + r.z};
+  o.s = {parent.s.x * local.s.x, parent.s.y * local.s.y, parent.s.z * local.s.z};
+  return o;
+}
+
 inline Transform narrow(const DTransform& t) {
   return {{float(t.q.x), float(t.q.y), float(t.q.z), float(t.q.w)},
           {float(t.t.x), float(t.t.y), float(t.t.z)},

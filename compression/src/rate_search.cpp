@@ -11,18 +11,16 @@ using qmath::DVec3;
 
 namespace {
 
-// Object-space position of the virtual vertex at distance d along local axis `axis`.
-inline DVec3 vertex(const DTransform& x, int axis, double d) {
+// Object-space positions of the three virtual vertices at distance d along the local axes: the columns of
+// the rotation matrix, scaled, plus the translation.
+inline void vertices(const DTransform& x, double d, DVec3 out[3]) {
   const double qx = x.q.x, qy = x.q.y, qz = x.q.z, qw = x.q.w;
-  DVec3 c;
-  if (axis == 0)
-    c = {1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy + qw * qz), 2 * (qx * qz - qw * qy)};
-  else if (axis == 1)
-    c = {2 * (qx * qy - qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz + qw * qx)};
-  else
-    c = {2 * (qx * qz + qw * qy), 2 * (qy * qz - qw * qx), 1 - 2 * (qx * qx + qy * qy)};
-  const double s = (axis == 0 ? x.s.x : axis == 1 ? x.s.y : x.s.z) * d;
-  return {x.t.x + c.x * s, x.t.y + c.y * s, x.t.z + c.z * s};
+  const double xx = qx * qx, yy = qy * qy, zz = qz * qz, xy = qx * qy, xz = qx * qz, yz = qy * qz;
+  const double wx = qw * qx, wy = qw * qy, wz = qw * qz;
+  const double sx = x.s.x * d, sy = x.s.y * d, sz = x.s.z * d;
+  out[0] = {x.t.x + (1 - 2 * (yy + zz)) * sx, x.t.y + 2 * (xy + wz) * sx, x.t.z + 2 * (xz - wy) * sx};
+  out[1] = {x.t.x + 2 * (xy - wz) * sy, x.t.y + (1 - 2 * (xx + zz)) * sy, x.t.z + 2 * (yz + wx) * sy};
+  out[2] = {x.t.x + 2 * (xz + wy) * sz, x.t.y + 2 * (yz - wx) * sz, x.t.z + (1 - 2 * (xx + yy)) * sz};
 }
 
 class BlockSearch {
@@ -59,8 +57,7 @@ class BlockSearch {
         const DTransform l = qmath::widen(clip_.at(first_ + f, j));
         const int32_t p = clip_.skeleton.parents[j];
         raw[j] = p < 0 ? l : qmath::compose(raw[size_t(p)], l);
-        const double d = clip_.joint_error[j].shell_distance;
-        for (int a = 0; a < 3; ++a) raw_vertex_[(size_t(f) * joints_ + j) * 3 + size_t(a)] = vertex(raw[j], a, d);
+        vertices(raw[j], clip_.joint_error[j].shell_distance, &raw_vertex_[(size_t(f) * joints_ + j) * 3]);
         local_[size_t(f) * joints_ + j] = qmath::widen(ctx_.base_local[j]);
       }
     }
@@ -74,7 +71,7 @@ class BlockSearch {
       for (uint32_t j = 0; j < joints_; ++j) {
         const int32_t p = clip_.skeleton.parents[j];
         const size_t at = size_t(f) * joints_;
-        object_[at + j] = p < 0 ? local_[at + j] : qmath::compose(object_[at + size_t(p)], local_[at + j]);
+        object_[at + j] = p < 0 ? local_[at + j] : qmath::compose_unnormalized(object_[at + size_t(p)], local_[at + j]);
       }
   }
 
@@ -96,16 +93,11 @@ class BlockSearch {
       }
       if (lo != rate_[i]) set_rate(i, lo);
     }
-    // Second pass: lower any track a step while everything stays within bounds, until nothing moves.
-    for (int sweep = 0; sweep < 3; ++sweep) {
-      bool moved = false;
-      for (uint32_t i : order)
-        while (rate_[i] > lowest(i) && try_rate(i, rate_[i] - 1)) {
-          set_rate(i, rate_[i] - 1);
-          moved = true;
-        }
-      if (!moved) break;
-    }
+    // Second pass: lower each track a step at a time while everything stays within bounds. Lowering a rate
+    // only ever adds error elsewhere, so a track that cannot step down now never can: one sweep reaches the
+    // local minimum.
+    for (uint32_t i : order)
+      while (rate_[i] > lowest(i) && try_rate(i, rate_[i] - 1)) set_rate(i, rate_[i] - 1);
     return std::move(result_);
   }
 
@@ -146,10 +138,12 @@ class BlockSearch {
         const DTransform& local = k == j ? l : local_[at + k];
         const DTransform* parent = p < 0 ? nullptr : (k == j ? &object_[at + size_t(p)] : &scratch_[at + size_t(p)]);
         DTransform& o = scratch_[at + k];
-        o = parent ? qmath::compose(*parent, local) : local;
-        const double d = clip_.joint_error[k].shell_distance, limit = ctx_.threshold[k] * ctx_.threshold[k] * budget * budget;
+        o = parent ? qmath::compose_unnormalized(*parent, local) : local;
+        const double limit = ctx_.threshold[k] * ctx_.threshold[k] * budget * budget;
+        DVec3 lossy[3];
+        vertices(o, clip_.joint_error[k].shell_distance, lossy);
         for (int a = 0; a < 3; ++a) {
-          const DVec3 v = vertex(o, a, d), r = raw_vertex_[(at + k) * 3 + size_t(a)];
+          const DVec3 v = lossy[a], r = raw_vertex_[(at + k) * 3 + size_t(a)];
           const double dx = v.x - r.x, dy = v.y - r.y, dz = v.z - r.z;
           if (dx * dx + dy * dy + dz * dz > limit) return false;
         }
@@ -188,7 +182,7 @@ class BlockSearch {
       const size_t at = size_t(f) * joints_;
       for (uint32_t k : ctx_.subtree[j]) {
         const int32_t p = clip_.skeleton.parents[k];
-        object_[at + k] = p < 0 ? local_[at + k] : qmath::compose(object_[at + size_t(p)], local_[at + k]);
+        object_[at + k] = p < 0 ? local_[at + k] : qmath::compose_unnormalized(object_[at + size_t(p)], local_[at + k]);
       }
     }
   }

@@ -16,7 +16,7 @@ struct SearchContext {
   std::vector<int32_t> track_of;                // per sub-track: its animated track index, or -1
   std::vector<double> threshold;                // per joint, metres, with the search's safety margin
   SearchOrder order = SearchOrder::RootToLeaf;
-  double first_pass_budget = 0.5;               // share of each threshold the first pass may spend
+  double first_pass_budget = 0.8;               // share of each threshold the first pass may spend (measured best)
 };
 
 // Per-block state: the samples of every animated track, and the chosen rates and encodings.

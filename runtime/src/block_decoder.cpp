@@ -50,6 +50,7 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
   rate_.assign(n, 0);
   dropped_.assign(n, 0);
   bit_.assign(n, 0);
+  bits_.assign(size_t(n) * 3, 0);
   affine_.assign(size_t(n) * 6, 0.0f);
   return Status::Ok;
 }
@@ -77,7 +78,6 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
   uint64_t drop_bit = uint64_t(n) * kRateBits;
   for (uint32_t i = 0; i < n; ++i) {
     const uint32_t rate = detail::read_bits(p, bytes.size(), uint64_t(i) * kRateBits, kRateBits);
-    const uint32_t bits = kBitRates[rate];
     const AnimatedTrack& t = tracks_[i];
     uint32_t dropped = 3;
     if (t.sub_track == kRotation && drop_largest) {
@@ -87,22 +87,30 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
     rate_[i] = uint8_t(rate);
     dropped_[i] = uint8_t(dropped);
     bit_[i] = bit;
-    bit += uint64_t(frames) * 3 * (rate == kRateConstant ? 0 : bits);
-    // Affines of the three stored components; their clip ranges skip the dropped one.
+    // The clip ranges of the three stored components skip the dropped one.
     const uint8_t* rec = p + ranges + uint64_t(i) * kRangeRecordBytes;
+    float mn[3], ext[3], width[3];
     for (uint32_t k = 0, c = 0; c < t.range_components && k < 3; ++c) {
-      if (t.sub_track == kRotation && c == dropped && t.range_components == 4) continue;
-      float mn, ext;
-      clip_->clip_range(t.clip_range + c, mn, ext);
-      detail::Affine a;
-      if (rate == kRateConstant)
-        a = {detail::dequantize(detail::constant_affine(mn, ext), uint32_t(rec[2 * k]) | (uint32_t(rec[2 * k + 1]) << 8)), 0.0f};
-      else if (rate != kRateFloat)
-        a = detail::block_affine(mn, ext, rec[2 * k], rec[2 * k + 1], bits);
-      affine_[size_t(i) * 6 + k * 2] = a.offset;
-      affine_[size_t(i) * 6 + k * 2 + 1] = a.scale;
+      if (t.range_components == 4 && c == dropped) continue;
+      clip_->clip_range(t.clip_range + c, mn[k], ext[k]);
+      width[k] = detail::block_extent(ext[k], rec[2 * k + 1]);
       ++k;
     }
+    uint32_t bits[3] = {32, 32, 32};
+    if (rate == kRateConstant) bits[0] = bits[1] = bits[2] = 0;
+    else if (rate != kRateFloat) detail::component_bits(width, kBitRates[rate], bits);
+    float* affine = &affine_[size_t(i) * 6];
+    for (uint32_t k = 0; k < 3; ++k) {
+      bits_[size_t(i) * 3 + k] = uint8_t(bits[k]);
+      detail::Affine a;
+      if (rate == kRateConstant)
+        a = {detail::dequantize(detail::constant_affine(mn[k], ext[k]), uint32_t(rec[2 * k]) | (uint32_t(rec[2 * k + 1]) << 8)), 0.0f};
+      else if (rate != kRateFloat)
+        a = detail::block_affine(mn[k], ext[k], rec[2 * k], rec[2 * k + 1], bits[k]);
+      affine[2 * k] = a.offset;
+      affine[2 * k + 1] = a.scale;
+    }
+    bit += uint64_t(frames) * (bits[0] + bits[1] + bits[2]);
   }
   if (bit > uint64_t(bytes.size()) * 8) return Status::Corrupt;
   return Status::Ok;
@@ -114,8 +122,8 @@ Status Decoder::decode_block(uint32_t b, std::span<const std::byte> bytes, Block
   const uint32_t frames = clip_->block_frames(b);
   const kernels::BlockInput in{reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), frames};
   for (uint32_t i = 0; i < tracks_.size(); ++i) {
-    const kernels::TrackInput t{kBitRates[rate_[i]], rate_[i] == kRateConstant, dropped_[i],
-                                tracks_[i].sub_track == kRotation, bit_[i], &affine_[size_t(i) * 6]};
+    const kernels::TrackInput t = kernels::TrackInput{{bits_[i * 3], bits_[i * 3 + 1], bits_[i * 3 + 2]}, rate_[i] == kRateConstant, dropped_[i],
+                            tracks_[i].sub_track == kRotation, bit_[i], &affine_[size_t(i) * 6]};
     float* dst = out.track(i);
     if (isa_ == Isa::Avx2)
       kernels::decode_track_avx2(in, t, dst);
@@ -137,9 +145,8 @@ Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint
   if (out.capacity_tracks() < tracks_.size()) return Status::BadArgument;
   const kernels::BlockInput in{reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), frames};
   for (uint32_t i = 0; i < tracks_.size(); ++i) {
-    const kernels::TrackInput t{kBitRates[rate_[i]], rate_[i] == kRateConstant, dropped_[i],
-                                tracks_[i].sub_track == kRotation, bit_[i], &affine_[size_t(i) * 6]};
-    kernels::decode_track_scalar(in, t, frame, frame + count, out.track(i));
+    kernels::decode_track_scalar(in, kernels::TrackInput{{bits_[i * 3], bits_[i * 3 + 1], bits_[i * 3 + 2]}, rate_[i] == kRateConstant, dropped_[i],
+                            tracks_[i].sub_track == kRotation, bit_[i], &affine_[size_t(i) * 6]}, frame, frame + count, out.track(i));
   }
   if (out.block_ != b) out.valid_ = 0;
   out.block_ = b;

@@ -30,17 +30,19 @@ void rebuild_scalar(const TrackInput& t, uint32_t first, uint32_t end, float* ds
 }  // namespace
 
 void decode_track_scalar(const BlockInput& in, const TrackInput& t, uint32_t first, uint32_t end, float* dst) {
+  const uint64_t step = stride(t);
   for (uint32_t k = 0; k < 3; ++k) {
     float* out = dst + slot(t, k) * 16;
     const detail::Affine a{t.affine[2 * k], t.affine[2 * k + 1]};
-    if (t.constant) {
+    const uint32_t bits = t.bits[k];
+    const uint64_t start = t.bit + prefix(t, k);
+    if (t.constant || bits == 0) {
       for (uint32_t f = first; f < end; ++f) out[f] = a.offset;
-    } else if (t.bits == 32) {
-      for (uint32_t f = first; f < end; ++f)
-        out[f] = bits_to_float(detail::read_bits(in.data, in.size, t.bit + (uint64_t(f) * 3 + k) * 32, 32));
+    } else if (bits == 32) {
+      for (uint32_t f = first; f < end; ++f) out[f] = bits_to_float(detail::read_bits(in.data, in.size, start + f * step, 32));
     } else {
       for (uint32_t f = first; f < end; ++f)
-        out[f] = detail::dequantize(a, detail::read_bits(in.data, in.size, t.bit + (uint64_t(f) * 3 + k) * t.bits, t.bits));
+        out[f] = detail::dequantize(a, detail::read_bits(in.data, in.size, start + f * step, bits));
     }
   }
   if (t.rotation) rebuild_scalar(t, first, end, dst);
@@ -49,15 +51,18 @@ void decode_track_scalar(const BlockInput& in, const TrackInput& t, uint32_t fir
 #ifdef ANIMZ_X86
 
 void decode_track_sse2(const BlockInput& in, const TrackInput& t, float* dst) {
-  if (t.constant || t.bits == 32) return decode_track_scalar(in, t, 0, in.frames, dst);
+  if (t.constant || t.bits[0] == 32) return decode_track_scalar(in, t, 0, in.frames, dst);
   const uint32_t whole = in.frames & ~3u;
+  const uint64_t step = stride(t);
   for (uint32_t k = 0; k < 3; ++k) {
     float* out = dst + slot(t, k) * 16;
     const __m128 offset = _mm_set1_ps(t.affine[2 * k]), scale = _mm_set1_ps(t.affine[2 * k + 1]);
+    const uint32_t bits = t.bits[k];
+    const uint64_t start = t.bit + prefix(t, k);
     for (uint32_t f = 0; f < whole; f += 4) {
       alignas(16) int32_t q[4];
       for (uint32_t l = 0; l < 4; ++l)
-        q[l] = int32_t(detail::read_bits(in.data, in.size, t.bit + (uint64_t(f + l) * 3 + k) * t.bits, t.bits));
+        q[l] = bits ? int32_t(detail::read_bits(in.data, in.size, start + (f + l) * step, bits)) : 0;
       const __m128 v = _mm_add_ps(offset, _mm_mul_ps(scale, _mm_cvtepi32_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(q)))));
       _mm_storeu_ps(out + f, v);
     }
@@ -78,21 +83,24 @@ void decode_track_sse2(const BlockInput& in, const TrackInput& t, float* dst) {
 
 __attribute__((target("avx2"))) void decode_track_avx2(const BlockInput& in, const TrackInput& t, float* dst) {
   // A 32-bit gather reads 4 bytes at each sample's first byte; the block's last samples fall back to scalar.
-  const uint64_t last_byte = (t.bit + (uint64_t(in.frames) * 3 - 1) * t.bits) >> 3;
-  if (t.constant || t.bits == 32 || last_byte + 4 > in.size) return decode_track_scalar(in, t, 0, in.frames, dst);
+  const uint32_t step = stride(t);
+  const uint64_t last_byte = (t.bit + uint64_t(in.frames) * step) >> 3;
+  if (t.constant || t.bits[0] == 32 || last_byte + 4 > in.size) return decode_track_scalar(in, t, 0, in.frames, dst);
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  const __m256i mask = _mm256_set1_epi32(int32_t((1u << t.bits) - 1u));
-  const int32_t base = int32_t(t.bit);  // blocks are far below 2^31 bits
   const auto* bytes = reinterpret_cast<const int*>(in.data);
   for (uint32_t k = 0; k < 3; ++k) {
     float* out = dst + slot(t, k) * 16;
     const __m256 offset = _mm256_set1_ps(t.affine[2 * k]), scale = _mm256_set1_ps(t.affine[2 * k + 1]);
+    const uint32_t bits = t.bits[k];
+    if (bits == 0) {
+      for (uint32_t f = 0; f < in.frames; ++f) out[f] = t.affine[2 * k];
+      continue;
+    }
+    const __m256i mask = _mm256_set1_epi32(int32_t((1u << bits) - 1u));
+    const int32_t base = int32_t(t.bit + prefix(t, k));  // blocks are far below 2^31 bits
     for (uint32_t f = 0; f < in.frames; f += 8) {
       const __m256i frame = _mm256_add_epi32(lane, _mm256_set1_epi32(int32_t(f)));
-      const __m256i pos = _mm256_add_epi32(
-          _mm256_set1_epi32(base), _mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(frame, _mm256_set1_epi32(3)),
-                                                                       _mm256_set1_epi32(int32_t(k))),
-                                                      _mm256_set1_epi32(int32_t(t.bits))));
+      const __m256i pos = _mm256_add_epi32(_mm256_set1_epi32(base), _mm256_mullo_epi32(frame, _mm256_set1_epi32(int32_t(step))));
       const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(int32_t(in.frames)), frame);
       const __m256i word = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), bytes, _mm256_srli_epi32(pos, 3), live, 1);
       const __m256i q = _mm256_and_si256(_mm256_srlv_epi32(word, _mm256_and_si256(pos, _mm256_set1_epi32(7))), mask);

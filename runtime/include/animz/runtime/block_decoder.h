@@ -90,6 +90,7 @@ class Decoder {
   // Per animated sub-track, filled by parse(): rate index, dropped component, first sample bit, affines.
   std::vector<uint8_t> rate_, dropped_;
   std::vector<uint64_t> bit_;
+  std::vector<uint8_t> bits_;  // 3 component widths per sub-track
   std::vector<float> affine_;  // 3 x (offset, scale) per sub-track
 };
 

@@ -5,6 +5,7 @@
 
 #include <animz/runtime/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -19,15 +20,37 @@ struct Affine {
 inline constexpr float kInv255 = 1.0f / 255.0f;
 inline constexpr float kInv65535 = 1.0f / 65535.0f;
 
-// 1 / (2^bits - 1) for the quantised rates (3 to 16 bits).
+// 1 / (2^bits - 1) for the quantised widths (1 to 16 bits).
 inline float inverse_levels(uint32_t bits) { return 1.0f / float((1u << bits) - 1u); }
 
+// Width of a block's range for a component: the clip extent times the block's 8-bit extent.
+inline float block_extent(float clip_extent, uint32_t extent_q) { return clip_extent * (float(extent_q) * kInv255); }
+
 // The affine of an animated component in a block: the clip range narrowed by the block's 8-bit range, spread
-// over 2^bits - 1 steps.
+// over 2^bits - 1 steps. With 0 bits the component sits at the middle of its block range.
 inline Affine block_affine(float clip_min, float clip_extent, uint32_t min_q, uint32_t extent_q, uint32_t bits) {
   const float block_min = float(min_q) * kInv255;
-  const float block_extent = float(extent_q) * kInv255;
-  return {clip_min + clip_extent * block_min, (clip_extent * block_extent) * inverse_levels(bits)};
+  const float block_ext = float(extent_q) * kInv255;
+  if (bits == 0) return {clip_min + clip_extent * (block_min + block_ext * 0.5f), 0.0f};
+  return {clip_min + clip_extent * block_min, (clip_extent * block_ext) * inverse_levels(bits)};
+}
+
+// Bits of each of a sub-track's three stored components at a block's rate: the component with the widest
+// block range gets the rate's bits and each halving of the range one bit less, so all three end up with about
+// the same absolute precision, which is what the error metric sees. Derived from the stored ranges, so it
+// costs no header bits. extents come from block_extent().
+inline void component_bits(const float extent[3], uint32_t bits, uint32_t out[3]) {
+  const float widest = std::max(extent[0], std::max(extent[1], extent[2]));
+  for (int k = 0; k < 3; ++k) {
+    if (!(extent[k] > 0.0f)) {
+      out[k] = 0;
+      continue;
+    }
+    // The largest shift with extent * 2^shift <= widest: the number of whole halvings.
+    int shift = std::ilogb(widest) - std::ilogb(extent[k]);
+    if (std::ldexp(extent[k], shift) > widest) --shift;
+    out[k] = bits > uint32_t(shift) ? bits - uint32_t(shift) : 0u;
+  }
 }
 
 // The affine of a component constant within a block: a 16-bit value across the clip range.

@@ -1,0 +1,27 @@
+// animz compression: writers that turn a Clip back into interchange files, for `animz decompress` (a decoded
+// clip checked by other tools, e.g. ACL's error measurement, or opened in a DCC tool or a glTF viewer).
+#pragma once
+
+#include <animz/compression/clip.h>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace animz {
+
+// ACL's raw clip format, version 5: centimetres, every bone keyed at every frame (rotation, translation and
+// scale), the rest pose as bind pose, vertex_distance = the joint's shell distance. Floats are printed with 9
+// significant digits, which round-trips float32 exactly. Cost: O(frames x joints).
+std::string to_acl_sjson(const Clip& clip);
+
+// glTF 2.0: one node per joint with its rest TRS, a skin over all joints (inverse bind matrices from the rest
+// pose, so importers see a skeleton), and one animation with LINEAR samplers keyed at every frame. The buffer
+// is embedded: base64 in a .gltf, the BIN chunk of a .glb when binary is set. Throws Error if tinygltf fails.
+std::vector<std::byte> to_gltf(const Clip& clip, bool binary);
+
+// Writes the clip by the extension of path (.acl.sjson or .sjson, .gltf, .glb) through write_file_atomic.
+// Throws Error naming the path for an unknown extension or a failed write.
+void export_file(const Clip& clip, const std::string& path);
+
+}  // namespace animz

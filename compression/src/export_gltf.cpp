@@ -1,0 +1,198 @@
+// Writes a clip as glTF 2.0 through tinygltf: a node hierarchy in the rest pose, a skin and one animation.
+#include <animz/compression/export.h>
+
+#include <tiny_gltf.h>
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+namespace animz {
+namespace {
+
+using Mat4 = std::array<double, 16>;  // column-major, as glTF stores matrices
+
+// glTF's node matrix: T * R * S.
+Mat4 trs_matrix(const Transform& x) {
+  const double qx = x.rotation.x, qy = x.rotation.y, qz = x.rotation.z, qw = x.rotation.w;
+  const double r[9] = {1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy + qz * qw),     2 * (qx * qz - qy * qw),
+                       2 * (qx * qy - qz * qw),     1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz + qx * qw),
+                       2 * (qx * qz + qy * qw),     2 * (qy * qz - qx * qw),     1 - 2 * (qx * qx + qy * qy)};
+  const double s[3] = {x.scale.x, x.scale.y, x.scale.z};
+  Mat4 m{};
+  for (int c = 0; c < 3; ++c)
+    for (int row = 0; row < 3; ++row) m[size_t(c * 4 + row)] = r[c * 3 + row] * s[c];
+  m[12] = x.translation.x;
+  m[13] = x.translation.y;
+  m[14] = x.translation.z;
+  m[15] = 1.0;
+  return m;
+}
+
+Mat4 multiply(const Mat4& a, const Mat4& b) {
+  Mat4 m{};
+  for (int c = 0; c < 4; ++c)
+    for (int row = 0; row < 4; ++row) {
+      double v = 0.0;
+      for (int k = 0; k < 4; ++k) v += a[size_t(k * 4 + row)] * b[size_t(c * 4 + k)];
+      m[size_t(c * 4 + row)] = v;
+    }
+  return m;
+}
+
+// Inverse of an affine matrix (last row 0 0 0 1); a singular one (zero scale) gives identity, which glTF
+// readers accept and which only matters for skinning a mesh this file does not have.
+Mat4 affine_inverse(const Mat4& m) {
+  const double a = m[0], b = m[4], c = m[8], d = m[1], e = m[5], f = m[9], g = m[2], h = m[6], i = m[10];
+  const double det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g);
+  Mat4 r{};
+  r[0] = r[5] = r[10] = r[15] = 1.0;
+  if (!(std::abs(det) > 1e-30)) return r;
+  const double inv[9] = {(e * i - f * h) / det, (c * h - b * i) / det, (b * f - c * e) / det,
+                         (f * g - d * i) / det, (a * i - c * g) / det, (c * d - a * f) / det,
+                         (d * h - e * g) / det, (b * g - a * h) / det, (a * e - b * d) / det};
+  // inv is row-major here; store column-major.
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 3; ++col) r[size_t(col * 4 + row)] = inv[row * 3 + col];
+  for (int row = 0; row < 3; ++row)
+    r[size_t(12 + row)] = -(inv[row * 3 + 0] * m[12] + inv[row * 3 + 1] * m[13] + inv[row * 3 + 2] * m[14]);
+  return r;
+}
+
+class Builder {
+ public:
+  tinygltf::Model model;
+
+  Builder() {
+    model.asset.version = "2.0";
+    model.asset.generator = "animz";
+    model.buffers.emplace_back();
+  }
+
+  // Appends floats to the one buffer as a new buffer view and returns an accessor over it.
+  int accessor(const std::vector<float>& values, int type, size_t count, bool min_max = false) {
+    std::vector<unsigned char>& data = model.buffers[0].data;
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = data.size();
+    view.byteLength = values.size() * sizeof(float);
+    data.resize(data.size() + view.byteLength);
+    std::memcpy(data.data() + view.byteOffset, values.data(), view.byteLength);
+    model.bufferViews.push_back(view);
+
+    tinygltf::Accessor a;
+    a.bufferView = int(model.bufferViews.size() - 1);
+    a.byteOffset = 0;
+    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    a.type = type;
+    a.count = count;
+    if (min_max && !values.empty()) {  // glTF requires min and max on animation inputs
+      a.minValues = {values.front()};
+      a.maxValues = {values.back()};
+    }
+    model.accessors.push_back(a);
+    return int(model.accessors.size() - 1);
+  }
+};
+
+}  // namespace
+
+std::vector<std::byte> to_gltf(const Clip& clip, bool binary) {
+  validate(clip, clip.name.empty() ? "clip" : clip.name);
+  const Skeleton& s = clip.skeleton;
+  const uint32_t n = clip.joint_count();
+  Builder b;
+  tinygltf::Model& m = b.model;
+
+  // Node j is joint j, so parents precede children and the node order is the joint order.
+  m.nodes.resize(n);
+  tinygltf::Scene scene;
+  std::vector<Mat4> object(n);
+  for (uint32_t j = 0; j < n; ++j) {
+    tinygltf::Node& node = m.nodes[j];
+    const Transform& r = s.rest[j];
+    node.name = s.names[j];
+    node.rotation = {r.rotation.x, r.rotation.y, r.rotation.z, r.rotation.w};
+    node.translation = {r.translation.x, r.translation.y, r.translation.z};
+    node.scale = {r.scale.x, r.scale.y, r.scale.z};
+    const Mat4 local = trs_matrix(r);
+    if (s.parents[j] < 0) {
+      scene.nodes.push_back(int(j));
+      object[j] = local;
+    } else {
+      m.nodes[size_t(s.parents[j])].children.push_back(int(j));
+      object[j] = multiply(object[size_t(s.parents[j])], local);
+    }
+  }
+  m.scenes.push_back(scene);
+  m.defaultScene = 0;
+
+  std::vector<float> inverse_bind;
+  inverse_bind.reserve(size_t(n) * 16);
+  for (uint32_t j = 0; j < n; ++j)
+    for (double v : affine_inverse(object[j])) inverse_bind.push_back(float(v));
+  tinygltf::Skin skin;
+  skin.name = "skeleton";
+  skin.inverseBindMatrices = b.accessor(inverse_bind, TINYGLTF_TYPE_MAT4, n);
+  skin.skeleton = scene.nodes.size() == 1 ? scene.nodes[0] : -1;
+  for (uint32_t j = 0; j < n; ++j) skin.joints.push_back(int(j));
+  m.skins.push_back(skin);
+
+  std::vector<float> times(clip.frame_count);
+  for (uint32_t f = 0; f < clip.frame_count; ++f) times[f] = float(double(f) / clip.sample_rate);
+  const int input = b.accessor(times, TINYGLTF_TYPE_SCALAR, clip.frame_count, true);
+
+  tinygltf::Animation anim;
+  anim.name = clip.name;
+  auto channel = [&](uint32_t joint, const char* path, const std::vector<float>& values, int type) {
+    tinygltf::AnimationSampler sampler;
+    sampler.input = input;
+    sampler.output = b.accessor(values, type, clip.frame_count);
+    sampler.interpolation = "LINEAR";
+    anim.samplers.push_back(sampler);
+    tinygltf::AnimationChannel c;
+    c.sampler = int(anim.samplers.size() - 1);
+    c.target_node = int(joint);
+    c.target_path = path;
+    anim.channels.push_back(c);
+  };
+  std::vector<float> rot, vec;
+  for (uint32_t j = 0; j < n; ++j) {
+    rot.clear();
+    Quat prev = clip.at(0, j).rotation;
+    for (uint32_t f = 0; f < clip.frame_count; ++f) {
+      Quat q = clip.at(f, j).rotation;
+      // glTF's slerp need not take the short way: keep consecutive keys in one hemisphere.
+      if (double(prev.x) * q.x + double(prev.y) * q.y + double(prev.z) * q.z + double(prev.w) * q.w < 0.0)
+        q = {-q.x, -q.y, -q.z, -q.w};
+      rot.insert(rot.end(), {q.x, q.y, q.z, q.w});
+      prev = q;
+    }
+    channel(j, "rotation", rot, TINYGLTF_TYPE_VEC4);
+    vec.clear();
+    for (uint32_t f = 0; f < clip.frame_count; ++f) {
+      const Vec3& t = clip.at(f, j).translation;
+      vec.insert(vec.end(), {t.x, t.y, t.z});
+    }
+    channel(j, "translation", vec, TINYGLTF_TYPE_VEC3);
+    vec.clear();
+    for (uint32_t f = 0; f < clip.frame_count; ++f) {
+      const Vec3& v = clip.at(f, j).scale;
+      vec.insert(vec.end(), {v.x, v.y, v.z});
+    }
+    channel(j, "scale", vec, TINYGLTF_TYPE_VEC3);
+  }
+  m.animations.push_back(anim);
+
+  std::ostringstream stream;
+  tinygltf::TinyGLTF writer;
+  if (!writer.WriteGltfSceneToStream(&m, stream, !binary, binary))
+    throw Error((clip.name.empty() ? std::string("clip") : clip.name) + ": tinygltf could not write the glTF");
+  const std::string text = stream.str();
+  std::vector<std::byte> out(text.size());
+  std::memcpy(out.data(), text.data(), text.size());
+  return out;
+}
+
+}  // namespace animz

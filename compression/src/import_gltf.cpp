@@ -1,0 +1,867 @@
+// glTF 2.0 (.gltf with external or data-URI buffers, .glb) through tinygltf. The skeleton is every skin's joints
+// and their ancestors; each animation is resampled uniformly into a Clip; the skinned mesh is merged for the
+// viewer and the mesh error metric. Every index and byte range in the file is checked before it is used.
+#include <animz/compression/import.h>
+
+#include <tiny_gltf.h>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+
+namespace animz {
+namespace {
+
+constexpr uint64_t kMaxSamples = uint64_t(1) << 26;  // frames x joints of one clip
+constexpr size_t kMaxJoints = 65535;                 // SkinnedMesh joint indices are 16-bit
+constexpr float kDefaultRate = 30.0f;
+
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+// Skips image decoding: only geometry and animation matter here.
+bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+  return true;
+}
+
+const char* type_name(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return "SCALAR";
+    case TINYGLTF_TYPE_VEC2: return "VEC2";
+    case TINYGLTF_TYPE_VEC3: return "VEC3";
+    case TINYGLTF_TYPE_VEC4: return "VEC4";
+    case TINYGLTF_TYPE_MAT2: return "MAT2";
+    case TINYGLTF_TYPE_MAT3: return "MAT3";
+    case TINYGLTF_TYPE_MAT4: return "MAT4";
+    default: return "an unknown type";
+  }
+}
+
+size_t component_size(int component_type) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_INT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+  }
+}
+
+double load_component(const unsigned char* p, int component_type, bool normalized) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      int8_t v;
+      std::memcpy(&v, p, 1);
+      return normalized ? std::max(v / 127.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      int16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? std::max(v / 32767.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? v / 65535.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_INT: {
+      int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    default: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+  }
+}
+
+class Gltf {
+ public:
+  Gltf(const std::string& path, const tinygltf::Model& model) : path_(path), m_(model) {}
+
+  [[noreturn]] void fail(const std::string& what) const { throw Error(path_ + ": " + what); }
+
+  // An accessor's components as doubles, count * components of type, bounds-checked, sparse applied.
+  std::vector<double> read(int index, int type, const std::string& what) const {
+    if (index < 0 || size_t(index) >= m_.accessors.size())
+      fail(what + ": accessor " + std::to_string(index) + " does not exist");
+    const tinygltf::Accessor& a = m_.accessors[size_t(index)];
+    const std::string where = what + ": accessor " + std::to_string(index);
+    if (a.type != type) fail(where + " is " + type_name(a.type) + ", expected " + type_name(type));
+    const size_t width = size_t(tinygltf::GetNumComponentsInType(uint32_t(type)));
+    const size_t csize = component_size(a.componentType);
+    if (csize == 0) fail(where + ": unknown component type " + std::to_string(a.componentType));
+    const size_t elem = width * csize;
+    std::vector<double> out;
+    if (a.bufferView >= 0) {
+      const auto [data, stride] = view(a.bufferView, a.byteOffset, a.count, elem, where);
+      out.resize(a.count * width);
+      for (size_t i = 0; i < a.count; ++i)
+        for (size_t c = 0; c < width; ++c)
+          out[i * width + c] = load_component(data + i * stride + c * csize, a.componentType, a.normalized);
+    } else {
+      // No data: zeros, unless sparse fills some in. Bound the count, which nothing in the file backs.
+      if (a.count > std::max(total_buffer_bytes(), size_t(1) << 20))
+        fail(where + ": " + std::to_string(a.count) + " elements without data");
+      out.assign(a.count * width, 0.0);
+    }
+    if (a.sparse.isSparse) {
+      const size_t n = size_t(std::max(a.sparse.count, 0));
+      if (a.sparse.count < 1 || n > a.count) fail(where + ": sparse count " + std::to_string(a.sparse.count) + " is out of range");
+      const size_t isize = component_size(a.sparse.indices.componentType);
+      if (isize == 0 || a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
+        fail(where + ": sparse indices have component type " + std::to_string(a.sparse.indices.componentType));
+      const auto idx = view(a.sparse.indices.bufferView, size_t(std::max(a.sparse.indices.byteOffset, 0)), n, isize,
+                            where + " sparse indices");
+      const auto val = view(a.sparse.values.bufferView, size_t(std::max(a.sparse.values.byteOffset, 0)), n, elem,
+                            where + " sparse values");
+      for (size_t k = 0; k < n; ++k) {
+        const double i = load_component(idx.first + k * isize, a.sparse.indices.componentType, false);
+        if (!(i >= 0 && i < double(a.count))) fail(where + ": sparse index " + num(i) + " is out of range");
+        for (size_t c = 0; c < width; ++c)
+          out[size_t(i) * width + c] = load_component(val.first + k * elem + c * csize, a.componentType, a.normalized);
+      }
+    }
+    for (double v : out)
+      if (!std::isfinite(v)) fail(where + " holds NaN or infinite values");
+    return out;
+  }
+
+  size_t count(int index) const { return m_.accessors[size_t(index)].count; }
+
+ private:
+  // The start and stride of count elements of elem bytes at offset in a buffer view, all within its buffer.
+  std::pair<const unsigned char*, size_t> view(int index, size_t offset, size_t count, size_t elem,
+                                               const std::string& where) const {
+    if (index < 0 || size_t(index) >= m_.bufferViews.size())
+      fail(where + ": buffer view " + std::to_string(index) + " does not exist");
+    const tinygltf::BufferView& v = m_.bufferViews[size_t(index)];
+    if (v.buffer < 0 || size_t(v.buffer) >= m_.buffers.size())
+      fail(where + ": buffer view " + std::to_string(index) + " names buffer " + std::to_string(v.buffer) +
+           ", which does not exist");
+    const std::vector<unsigned char>& data = m_.buffers[size_t(v.buffer)].data;
+    if (v.byteOffset > data.size() || v.byteLength > data.size() - v.byteOffset)
+      fail(where + ": buffer view " + std::to_string(index) + " (bytes " + std::to_string(v.byteOffset) + " + " +
+           std::to_string(v.byteLength) + ") runs past the end of its " + std::to_string(data.size()) + "-byte buffer");
+    const size_t stride = v.byteStride ? v.byteStride : elem;
+    if (stride < elem) fail(where + ": byte stride " + std::to_string(stride) + " is less than an element's " +
+                            std::to_string(elem) + " bytes");
+    // count <= byteLength keeps the products below from overflowing.
+    if (count > 0 && (count > v.byteLength || offset > v.byteLength || (count - 1) * stride + elem > v.byteLength - offset))
+      fail(where + ": " + std::to_string(count) + " elements at offset " + std::to_string(offset) +
+           " run past the end of buffer view " + std::to_string(index) + " (" + std::to_string(v.byteLength) + " bytes)");
+    return {data.data() + v.byteOffset + offset, stride};
+  }
+
+  size_t total_buffer_bytes() const {
+    size_t n = 0;
+    for (const tinygltf::Buffer& b : m_.buffers) n += b.data.size();
+    return n;
+  }
+
+  std::string path_;
+  const tinygltf::Model& m_;
+};
+
+struct Trs {
+  glm::dvec3 t{0.0};
+  glm::dquat r{1.0, 0.0, 0.0, 0.0};  // glm's constructor order is (w, x, y, z)
+  glm::dvec3 s{1.0};
+};
+
+glm::dmat4 to_matrix(const Trs& x) {
+  return glm::translate(glm::dmat4(1.0), x.t) * glm::mat4_cast(x.r) * glm::scale(glm::dmat4(1.0), x.s);
+}
+
+Transform to_transform(const Trs& x) {
+  return {{float(x.r.x), float(x.r.y), float(x.r.z), float(x.r.w)},
+          {float(x.t.x), float(x.t.y), float(x.t.z)},
+          {float(x.s.x), float(x.s.y), float(x.s.z)}};
+}
+
+// A glTF quaternion (x, y, z, w), normalised.
+glm::dquat load_quat(const double* q) {
+  return glm::normalize(glm::dquat(q[3], q[0], q[1], q[2]));
+}
+
+double quat_length(const double* q) { return std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]); }
+
+glm::dquat slerp_shortest(glm::dquat a, glm::dquat b, double s) {
+  double d = glm::dot(a, b);
+  if (d < 0.0) b = -b, d = -d;
+  if (d > 0.9995) return glm::normalize(a + (b - a) * s);  // sin(angle) ~ 0: lerp is exact enough
+  const double angle = std::acos(d);
+  const double sa = std::sin(angle);
+  return a * (std::sin((1.0 - s) * angle) / sa) + b * (std::sin(s * angle) / sa);
+}
+
+struct ChannelData {
+  size_t joint;
+  enum Path { kTranslation, kRotation, kScale } path;
+  enum Interp { kLinear, kStep, kCubic } interp;
+  const std::vector<double>* times;
+  std::vector<double> values;  // width per key, or 3 * width per key for CUBICSPLINE (in-tangent, value, out)
+  std::string where;
+};
+
+class Importer {
+ public:
+  Importer(const std::string& path, const tinygltf::Model& model, const ImportOptions& options)
+      : path_(path), m_(model), g_(path, model), options_(options) {}
+
+  Import run() {
+    check_extensions();
+    build_graph();
+    build_skeleton();
+    for (size_t a = 0; a < m_.animations.size(); ++a) out_.clips.push_back(animation(a));
+    if (m_.animations.empty()) out_.notes.push_back(path_ + ": the file has no animations, so no clips");
+    load_mesh();
+    return std::move(out_);
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const { throw Error(path_ + ": " + what); }
+  void note(const std::string& what) { out_.notes.push_back(path_ + ": " + what); }
+
+  std::string node_label(int node) const {
+    const std::string& name = m_.nodes[size_t(node)].name;
+    return "node " + std::to_string(node) + (name.empty() ? std::string() : " '" + name + "'");
+  }
+
+  void check_extensions() {
+    for (const std::string& e : m_.extensionsRequired) {
+      if (e == "KHR_draco_mesh_compression" || e == "EXT_meshopt_compression" || e == "KHR_animation_pointer")
+        fail("requires extension " + e + ", which this importer does not support");
+      if (e != "KHR_mesh_quantization") note("required extension " + e + " is ignored (it does not change the motion)");
+    }
+  }
+
+  void build_graph() {
+    const size_t n = m_.nodes.size();
+    parent_.assign(n, -1);
+    trs_.assign(n, std::nullopt);
+    for (size_t i = 0; i < n; ++i)
+      for (int c : m_.nodes[i].children) {
+        if (c < 0 || size_t(c) >= n) fail(node_label(int(i)) + ": child " + std::to_string(c) + " does not exist");
+        if (parent_[size_t(c)] >= 0)
+          fail(node_label(c) + " has two parents (" + std::to_string(parent_[size_t(c)]) + " and " + std::to_string(i) + ")");
+        parent_[size_t(c)] = int(i);
+      }
+    // With one parent each, a node is on a cycle when its chain of parents is longer than the node count.
+    std::vector<uint8_t> reaches_root(n, 0);
+    for (size_t i = 0; i < n; ++i) {
+      size_t steps = 0;
+      std::vector<int> chain;
+      for (int k = int(i); k >= 0 && !reaches_root[size_t(k)]; k = parent_[size_t(k)]) {
+        if (++steps > n) fail(node_label(int(i)) + " is on a cycle of parents and children");
+        chain.push_back(k);
+      }
+      for (int k : chain) reaches_root[size_t(k)] = 1;
+    }
+  }
+
+  // A node's local transform, decomposed once (its notes too).
+  const Trs& node_trs(int index) {
+    std::optional<Trs>& cached = trs_[size_t(index)];
+    if (!cached) cached = decompose(index);
+    return *cached;
+  }
+
+  Trs decompose(int index) {
+    const tinygltf::Node& node = m_.nodes[size_t(index)];
+    const std::string where = node_label(index);
+    Trs x;
+    auto finite = [&](const std::vector<double>& v, const char* what) {
+      for (double d : v)
+        if (!std::isfinite(d)) fail(where + ": " + what + " holds NaN or infinite values");
+    };
+    if (!node.matrix.empty()) {
+      if (node.matrix.size() != 16) fail(where + ": matrix has " + std::to_string(node.matrix.size()) + " numbers, not 16");
+      finite(node.matrix, "matrix");
+      const glm::dmat4 mat = glm::make_mat4(node.matrix.data());
+      x.t = glm::dvec3(mat[3]);
+      glm::dmat3 r(mat);
+      x.s = {glm::length(r[0]), glm::length(r[1]), glm::length(r[2])};
+      if (glm::determinant(r) < 0.0) x.s.x = -x.s.x;
+      bool degenerate = false;
+      for (int c = 0; c < 3; ++c) {
+        if (std::fabs(x.s[c]) < 1e-12) {
+          degenerate = true;
+          break;
+        }
+        r[c] /= x.s[c];
+      }
+      if (!degenerate) x.r = glm::normalize(glm::quat_cast(r));
+      const double shear = std::max({std::fabs(glm::dot(r[0], r[1])), std::fabs(glm::dot(r[1], r[2])),
+                                     std::fabs(glm::dot(r[0], r[2]))});
+      if (degenerate || shear > 1e-4 || mat[0][3] != 0.0 || mat[1][3] != 0.0 || mat[2][3] != 0.0 || mat[3][3] != 1.0)
+        note(where + ": its matrix is not a rotation, translation and scale; the closest such transform is used");
+      return x;
+    }
+    if (!node.translation.empty()) {
+      if (node.translation.size() != 3) fail(where + ": translation does not have 3 numbers");
+      finite(node.translation, "translation");
+      x.t = {node.translation[0], node.translation[1], node.translation[2]};
+    }
+    if (!node.rotation.empty()) {
+      if (node.rotation.size() != 4) fail(where + ": rotation does not have 4 numbers");
+      finite(node.rotation, "rotation");
+      if (quat_length(node.rotation.data()) < 1e-6) fail(where + ": rotation is a zero quaternion");
+      x.r = load_quat(node.rotation.data());
+    }
+    if (!node.scale.empty()) {
+      if (node.scale.size() != 3) fail(where + ": scale does not have 3 numbers");
+      finite(node.scale, "scale");
+      x.s = {node.scale[0], node.scale[1], node.scale[2]};
+    }
+    return x;
+  }
+
+  void build_skeleton() {
+    const size_t n = m_.nodes.size();
+    if (m_.skins.empty()) fail("the file has no skin, so no skeleton to import");
+    std::vector<uint8_t> in_skeleton(n, 0);
+    for (size_t s = 0; s < m_.skins.size(); ++s) {
+      const tinygltf::Skin& skin = m_.skins[s];
+      if (skin.joints.empty()) fail("skin " + std::to_string(s) + " has no joints");
+      for (int j : skin.joints) {
+        if (j < 0 || size_t(j) >= n) fail("skin " + std::to_string(s) + ": joint node " + std::to_string(j) + " does not exist");
+        for (int k = j; k >= 0 && !in_skeleton[size_t(k)]; k = parent_[size_t(k)]) in_skeleton[size_t(k)] = 1;
+      }
+    }
+    // Depth-first from the roots in node order: parents come before children, siblings keep their order.
+    joint_of_node_.assign(n, -1);
+    std::vector<int> stack;
+    for (size_t r = 0; r < n; ++r) {
+      if (!in_skeleton[r] || parent_[r] >= 0) continue;
+      stack.push_back(int(r));
+      while (!stack.empty()) {
+        const int node = stack.back();
+        stack.pop_back();
+        joint_of_node_[size_t(node)] = int32_t(node_of_joint_.size());
+        node_of_joint_.push_back(node);
+        const std::vector<int>& children = m_.nodes[size_t(node)].children;
+        for (auto c = children.rbegin(); c != children.rend(); ++c)
+          if (in_skeleton[size_t(*c)]) stack.push_back(*c);
+      }
+    }
+    if (node_of_joint_.size() > kMaxJoints)
+      fail("the skeleton has " + std::to_string(node_of_joint_.size()) + " joints, more than " + std::to_string(kMaxJoints));
+    std::map<std::string, int> used;
+    for (int node : node_of_joint_) {
+      const std::string& given = m_.nodes[size_t(node)].name;
+      std::string name = given.empty() ? "node_" + std::to_string(node) : given;
+      if (used.count(name)) {
+        note(node_label(node) + ": its name is taken by node " + std::to_string(used[name]) + "; the joint is named '" +
+             name + "_" + std::to_string(node) + "'");
+        name += "_" + std::to_string(node);
+      }
+      used[name] = node;
+      const int p = parent_[size_t(node)];
+      skeleton_.names.push_back(name);
+      skeleton_.parents.push_back(p < 0 ? -1 : joint_of_node_[size_t(p)]);
+      const Trs x = node_trs(node);
+      rest_.push_back(x);
+      skeleton_.rest.push_back(to_transform(x));
+    }
+    validate(skeleton_, path_);
+  }
+
+  const std::vector<double>& times(int accessor, const std::string& where) {
+    auto it = times_.find(accessor);
+    if (it != times_.end()) return it->second;
+    std::vector<double> t = g_.read(accessor, TINYGLTF_TYPE_SCALAR, where + " input");
+    if (t.empty()) fail(where + ": the sampler has no keyframes");
+    for (size_t k = 1; k < t.size(); ++k)
+      if (t[k] < t[k - 1])
+        fail(where + ": keyframe times decrease at key " + std::to_string(k) + " (" + num(t[k]) + " s after " +
+             num(t[k - 1]) + " s)");
+    return times_.emplace(accessor, std::move(t)).first->second;
+  }
+
+  // The common spacing of all key times when they lie on one uniform grid, else 0.
+  static double uniform_spacing(std::vector<double> all) {
+    std::sort(all.begin(), all.end());
+    const double span = all.back() - all.front();
+    if (!(span > 0.0)) return 0.0;
+    const double scale = std::max(std::fabs(all.front()), std::fabs(all.back()));
+    // Key times are float32: allow their rounding on top of the relative tolerance.
+    const double float_slop = 4.0 * scale * 1.2e-7;
+    std::vector<double> keys;
+    for (double t : all)
+      if (keys.empty() || t - keys.back() > float_slop) keys.push_back(t);
+    if (keys.size() < 2) return 0.0;
+    const double dt = span / double(keys.size() - 1);
+    const double tol = 1e-4 * dt + float_slop;
+    for (size_t k = 0; k < keys.size(); ++k)
+      if (std::fabs(keys[k] - (keys.front() + double(k) * dt)) > tol) return 0.0;
+    return dt;
+  }
+
+  Clip animation(size_t index) {
+    const tinygltf::Animation& anim = m_.animations[index];
+    Clip clip;
+    clip.name = anim.name.empty() ? "animation" + std::to_string(index) : anim.name;
+    const std::string label = "animation '" + clip.name + "'";
+    clip.skeleton = skeleton_;
+    const size_t n = skeleton_.joint_count();
+
+    std::vector<ChannelData> channels;
+    std::map<std::pair<size_t, int>, size_t> seen;  // (joint, path) -> channel index, for duplicates
+    size_t weights = 0;
+    for (size_t c = 0; c < anim.channels.size(); ++c) {
+      const tinygltf::AnimationChannel& ch = anim.channels[c];
+      const std::string where = label + " channel " + std::to_string(c);
+      if (ch.target_node < 0) {
+        note(where + " has no target node: ignored");
+        continue;
+      }
+      if (size_t(ch.target_node) >= m_.nodes.size())
+        fail(where + ": target node " + std::to_string(ch.target_node) + " does not exist");
+      ChannelData d;
+      if (ch.target_path == "translation") d.path = ChannelData::kTranslation;
+      else if (ch.target_path == "rotation") d.path = ChannelData::kRotation;
+      else if (ch.target_path == "scale") d.path = ChannelData::kScale;
+      else if (ch.target_path == "weights") {
+        ++weights;
+        continue;
+      } else {
+        note(where + ": target path '" + ch.target_path + "' is not supported: ignored");
+        continue;
+      }
+      const int32_t joint = joint_of_node_[size_t(ch.target_node)];
+      if (joint < 0) {
+        note(where + " animates " + node_label(ch.target_node) + ", which is not in the skeleton: ignored");
+        continue;
+      }
+      d.joint = size_t(joint);
+      if (!seen.emplace(std::make_pair(d.joint, int(d.path)), c).second) {
+        note(where + " animates the same " + ch.target_path + " of " + node_label(ch.target_node) +
+             " as an earlier channel: ignored");
+        continue;
+      }
+      if (ch.sampler < 0 || size_t(ch.sampler) >= anim.samplers.size())
+        fail(where + ": sampler " + std::to_string(ch.sampler) + " does not exist");
+      const tinygltf::AnimationSampler& s = anim.samplers[size_t(ch.sampler)];
+      if (s.interpolation.empty() || s.interpolation == "LINEAR") d.interp = ChannelData::kLinear;
+      else if (s.interpolation == "STEP") d.interp = ChannelData::kStep;
+      else if (s.interpolation == "CUBICSPLINE") d.interp = ChannelData::kCubic;
+      else fail(where + ": unknown interpolation '" + s.interpolation + "'");
+      d.where = where;
+      d.times = &times(s.input, where);
+      const int type = d.path == ChannelData::kRotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3;
+      d.values = g_.read(s.output, type, where + " output");
+      const size_t per_key = d.interp == ChannelData::kCubic ? 3 : 1;
+      const size_t keys = d.times->size();
+      if (d.values.size() / size_t(tinygltf::GetNumComponentsInType(uint32_t(type))) != keys * per_key)
+        fail(where + ": " + std::to_string(g_.count(s.output)) + " output values for " + std::to_string(keys) +
+             " keyframes" + (per_key == 3 ? " (CUBICSPLINE needs 3 per keyframe)" : ""));
+      if (d.path == ChannelData::kRotation)
+        for (size_t k = 0; k < keys; ++k)
+          if (quat_length(&d.values[(k * per_key + (per_key == 3 ? 1 : 0)) * 4]) < 1e-6)
+            fail(where + ": keyframe " + std::to_string(k) + " is a zero quaternion");
+      channels.push_back(std::move(d));
+    }
+    if (weights) note(label + ": " + std::to_string(weights) + " morph target weight channel(s) ignored");
+
+    double t0 = 0.0, t1 = 0.0;
+    std::vector<double> all;
+    for (const ChannelData& d : channels) all.insert(all.end(), d.times->begin(), d.times->end());
+    if (!all.empty()) {
+      t0 = *std::min_element(all.begin(), all.end());
+      t1 = *std::max_element(all.begin(), all.end());
+    } else {
+      note(label + " animates no joint of the skeleton: one frame of the rest pose");
+    }
+    double rate = options_.sample_rate;
+    if (rate < 0.0 || !std::isfinite(rate)) fail("ImportOptions::sample_rate " + num(rate) + " is not a rate");
+    if (rate == 0.0) {
+      const double dt = all.empty() ? 0.0 : uniform_spacing(all);
+      rate = dt > 0.0 ? 1.0 / dt : kDefaultRate;
+      if (std::fabs(rate - std::round(rate)) <= 1e-3) rate = std::round(rate);
+      if (dt > 0.0) note(label + ": " + num(rate) + " Hz, the spacing of its keyframes");
+      else if (t1 > t0) note(label + ": keyframes not uniformly spaced, resampled at " + num(rate) + " Hz");
+    }
+    if (t0 != 0.0) note(label + " starts at " + num(t0) + " s; its first frame is there");
+    const double frames = std::round((t1 - t0) * rate) + 1.0;
+    if (!(frames * double(n) <= double(kMaxSamples)))
+      fail(label + ": " + num(t1 - t0) + " s at " + num(rate) + " Hz is " + num(frames) + " frames of " +
+           std::to_string(n) + " joints, more than the limit of " + std::to_string(kMaxSamples) + " samples");
+    clip.sample_rate = float(rate);
+    clip.frame_count = uint32_t(frames);
+    clip.samples.resize(size_t(clip.frame_count) * n);
+    for (uint32_t f = 0; f < clip.frame_count; ++f)
+      std::copy(skeleton_.rest.begin(), skeleton_.rest.end(), clip.samples.begin() + std::ptrdiff_t(size_t(f) * n));
+    for (const ChannelData& d : channels) sample(d, t0, rate, clip);
+    clip.joint_error = default_joint_error(clip.skeleton, options_.high_accuracy);
+    validate(clip, path_ + ": " + label);
+    return clip;
+  }
+
+  // Evaluates one channel at every frame time t0 + i / rate (glTF 2.0 appendix: LINEAR slerps rotations,
+  // CUBICSPLINE is a Hermite spline with tangents scaled by the key interval).
+  void sample(const ChannelData& d, double t0, double rate, Clip& clip) const {
+    const std::vector<double>& t = *d.times;
+    const size_t width = d.path == ChannelData::kRotation ? 4 : 3;
+    const size_t per_key = d.interp == ChannelData::kCubic ? 3 : 1;
+    const size_t value_at = d.interp == ChannelData::kCubic ? 1 : 0;
+    auto value = [&](size_t key, size_t part) { return &d.values[(key * per_key + part) * width]; };
+    const size_t n = clip.joint_count();
+    size_t k = 0;
+    for (uint32_t f = 0; f < clip.frame_count; ++f) {
+      const double time = t0 + double(f) / rate;
+      // Frame times within float rounding of a key time are that key: STEP must not fall to the previous key.
+      const double eps = 1e-6 + std::fabs(time) * 1e-6;
+      while (k + 1 < t.size() && t[k + 1] <= time + eps) ++k;
+      double out[4];
+      if (k + 1 == t.size() || time <= t[k] + eps || d.interp == ChannelData::kStep) {
+        std::copy_n(value(k, value_at), width, out);
+      } else {
+        const double td = t[k + 1] - t[k];
+        const double s = (time - t[k]) / td;
+        if (d.interp == ChannelData::kLinear) {
+          if (d.path == ChannelData::kRotation) {
+            const glm::dquat q = slerp_shortest(load_quat(value(k, 0)), load_quat(value(k + 1, 0)), s);
+            out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
+          } else {
+            for (size_t c = 0; c < width; ++c) out[c] = value(k, 0)[c] + (value(k + 1, 0)[c] - value(k, 0)[c]) * s;
+          }
+        } else {
+          const double s2 = s * s, s3 = s2 * s;
+          const double h00 = 2 * s3 - 3 * s2 + 1, h10 = (s3 - 2 * s2 + s) * td, h01 = -2 * s3 + 3 * s2,
+                       h11 = (s3 - s2) * td;
+          for (size_t c = 0; c < width; ++c)
+            out[c] = h00 * value(k, 1)[c] + h10 * value(k, 2)[c] + h01 * value(k + 1, 1)[c] + h11 * value(k + 1, 0)[c];
+        }
+      }
+      Transform& x = clip.samples[size_t(f) * n + d.joint];
+      if (d.path == ChannelData::kRotation) {
+        const double len = quat_length(out);
+        if (!(len > 1e-9))
+          fail(d.where + ": the rotation at frame " + std::to_string(f) + " interpolates to a zero quaternion");
+        x.rotation = {float(out[0] / len), float(out[1] / len), float(out[2] / len), float(out[3] / len)};
+      } else if (d.path == ChannelData::kTranslation) {
+        x.translation = {float(out[0]), float(out[1]), float(out[2])};
+      } else {
+        x.scale = {float(out[0]), float(out[1]), float(out[2])};
+      }
+    }
+  }
+
+  // Joint node -> skeleton joint, through a skin's joint list.
+  std::vector<int32_t> skin_to_skeleton(const tinygltf::Skin& skin) const {
+    std::vector<int32_t> map;
+    for (int node : skin.joints) map.push_back(joint_of_node_[size_t(node)]);
+    return map;
+  }
+
+  std::vector<glm::dmat4> inverse_binds(size_t s) {
+    const tinygltf::Skin& skin = m_.skins[s];
+    std::vector<glm::dmat4> out(skin.joints.size(), glm::dmat4(1.0));
+    if (skin.inverseBindMatrices < 0) return out;
+    const std::string where = "skin " + std::to_string(s) + " inverseBindMatrices";
+    const std::vector<double> m = g_.read(skin.inverseBindMatrices, TINYGLTF_TYPE_MAT4, where);
+    if (m.size() / 16 < skin.joints.size())
+      fail(where + ": " + std::to_string(m.size() / 16) + " matrices for " + std::to_string(skin.joints.size()) + " joints");
+    for (size_t j = 0; j < out.size(); ++j) out[j] = glm::make_mat4(&m[j * 16]);
+    return out;
+  }
+
+  // glTF skins a vertex v as sum(weight * joint_world * inverse_bind * v); the node holding the mesh does not
+  // move it. When the rest pose is the bind pose, joint_world * inverse_bind is one matrix B for every joint
+  // (a Y-up root, say): positions become B v and inverse_bind absorbs B^-1, which skins identically and puts
+  // the unskinned mesh where the skeleton's rest pose is. Otherwise (Castle Game Engine's exports pose their
+  // nodes) positions and inverse_bind stay as the file has them.
+  void load_mesh() {
+    int skin = -1;
+    std::vector<int> nodes;
+    for (size_t i = 0; i < m_.nodes.size(); ++i) {
+      const tinygltf::Node& node = m_.nodes[i];
+      if (node.mesh < 0) continue;
+      if (size_t(node.mesh) >= m_.meshes.size())
+        fail(node_label(int(i)) + ": mesh " + std::to_string(node.mesh) + " does not exist");
+      if (node.skin < 0) {
+        note(node_label(int(i)) + ": its mesh is not skinned: not part of the skinned mesh");
+        continue;
+      }
+      if (size_t(node.skin) >= m_.skins.size())
+        fail(node_label(int(i)) + ": skin " + std::to_string(node.skin) + " does not exist");
+      if (skin < 0) skin = node.skin;
+      if (node.skin != skin) {
+        note(node_label(int(i)) + ": its mesh uses skin " + std::to_string(node.skin) + ", not skin " +
+             std::to_string(skin) + " as the first skinned mesh does: not merged");
+        continue;
+      }
+      nodes.push_back(int(i));
+    }
+    if (skin < 0) return;
+
+    const size_t joints = skeleton_.joint_count();
+    std::vector<glm::dmat4> world(joints);
+    for (size_t j = 0; j < joints; ++j) {
+      const int32_t p = skeleton_.parents[j];
+      world[j] = (p < 0 ? glm::dmat4(1.0) : world[size_t(p)]) * to_matrix(rest_[j]);
+    }
+    const std::vector<int32_t> remap = skin_to_skeleton(m_.skins[size_t(skin)]);
+    std::vector<glm::dmat4> skin_ibm = inverse_binds(size_t(skin));
+    glm::dmat4 b = world[size_t(remap[0])] * skin_ibm[0];
+    double spread = 0.0;
+    for (size_t j = 1; j < remap.size(); ++j) spread = std::max(spread, max_difference(world[size_t(remap[j])] * skin_ibm[j], b));
+    if (spread > 1e-4 || !(std::fabs(glm::determinant(b)) > 1e-12)) {
+      note("the rest pose (node transforms) is not the bind pose of the inverse bind matrices (they differ by up to " +
+           num(spread) + "): positions and inverse_bind are as the file has them; pose the mesh with a clip");
+      b = glm::dmat4(1.0);
+    } else if (max_difference(b, glm::dmat4(1.0)) > 1e-6) {
+      note("the skin's bind space is the skeleton's object space moved by a common transform: positions are moved "
+           "into object space and inverse_bind compensates");
+    }
+    const glm::dmat4 b_inverse = glm::inverse(b);
+
+    SkinnedMesh mesh;
+    std::vector<uint8_t> bound(joints, 0);
+    std::vector<glm::dmat4> ibm(joints, glm::dmat4(1.0));
+    for (size_t j = 0; j < remap.size(); ++j)
+      if (!bound[size_t(remap[j])]) bound[size_t(remap[j])] = 1, ibm[size_t(remap[j])] = skin_ibm[j] * b_inverse;
+    // Joints only other skins use keep those skins' matrices.
+    for (size_t s = 0; s < m_.skins.size(); ++s) {
+      if (s == size_t(skin)) continue;
+      const std::vector<glm::dmat4> m = inverse_binds(s);
+      const std::vector<int32_t> map = skin_to_skeleton(m_.skins[s]);
+      for (size_t j = 0; j < map.size(); ++j)
+        if (!bound[size_t(map[j])]) bound[size_t(map[j])] = 1, ibm[size_t(map[j])] = m[j];
+    }
+    mesh.inverse_bind.resize(joints);
+    for (size_t j = 0; j < joints; ++j)
+      for (int c = 0; c < 16; ++c) mesh.inverse_bind[j][size_t(c)] = float(glm::value_ptr(ibm[j])[c]);
+
+    for (int node : nodes) {
+      const tinygltf::Mesh& m = m_.meshes[size_t(m_.nodes[size_t(node)].mesh)];
+      for (size_t p = 0; p < m.primitives.size(); ++p)
+        add_primitive(m.primitives[p], "mesh " + std::to_string(m_.nodes[size_t(node)].mesh) + " primitive " + std::to_string(p),
+                      remap, b, mesh);
+    }
+    if (mesh.positions.empty()) {
+      note("the skinned meshes have no triangles: no mesh");
+      return;
+    }
+    out_.mesh = std::move(mesh);
+  }
+
+  static double max_difference(const glm::dmat4& a, const glm::dmat4& b) {
+    double d = 0.0;
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) d = std::max(d, std::fabs(a[c][r] - b[c][r]));
+    return d;
+  }
+
+  void add_primitive(const tinygltf::Primitive& prim, const std::string& where, const std::vector<int32_t>& remap,
+                     const glm::dmat4& w, SkinnedMesh& mesh) {
+    const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+    if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+      note(where + ": not triangles (mode " + std::to_string(mode) + "): skipped");
+      return;
+    }
+    auto attribute = [&](const char* name) {
+      const auto it = prim.attributes.find(name);
+      return it == prim.attributes.end() ? -1 : it->second;
+    };
+    const int pos = attribute("POSITION"), nrm = attribute("NORMAL");
+    const int j0 = attribute("JOINTS_0"), w0 = attribute("WEIGHTS_0");
+    const int j1 = attribute("JOINTS_1"), w1 = attribute("WEIGHTS_1");
+    if (pos < 0 || j0 < 0 || w0 < 0) {
+      note(where + ": no POSITION, JOINTS_0 or WEIGHTS_0: skipped");
+      return;
+    }
+    std::vector<double> p = g_.read(pos, TINYGLTF_TYPE_VEC3, where + " POSITION");
+    const size_t count = p.size() / 3;
+    for (size_t v = 0; v < count; ++v) {
+      const glm::dvec3 x(w * glm::dvec4(p[v * 3], p[v * 3 + 1], p[v * 3 + 2], 1.0));
+      p[v * 3] = x.x, p[v * 3 + 1] = x.y, p[v * 3 + 2] = x.z;
+    }
+    auto per_vertex = [&](int accessor, int type, const char* name) {
+      std::vector<double> v = g_.read(accessor, type, where + " " + name);
+      if (v.size() != count * size_t(tinygltf::GetNumComponentsInType(uint32_t(type))))
+        fail(where + " " + name + ": " + std::to_string(g_.count(accessor)) + " values for " + std::to_string(count) +
+             " vertices");
+      return v;
+    };
+    const std::vector<double> normals = nrm >= 0 ? per_vertex(nrm, TINYGLTF_TYPE_VEC3, "NORMAL") : std::vector<double>{};
+    std::vector<double> joint_idx = per_vertex(j0, TINYGLTF_TYPE_VEC4, "JOINTS_0");
+    std::vector<double> weight = per_vertex(w0, TINYGLTF_TYPE_VEC4, "WEIGHTS_0");
+    size_t influences = 4;
+    if (j1 >= 0 && w1 >= 0) {
+      const std::vector<double> ji = per_vertex(j1, TINYGLTF_TYPE_VEC4, "JOINTS_1");
+      const std::vector<double> wi = per_vertex(w1, TINYGLTF_TYPE_VEC4, "WEIGHTS_1");
+      std::vector<double> jm(count * 8), wm(count * 8);
+      for (size_t v = 0; v < count; ++v)
+        for (size_t i = 0; i < 4; ++i) {
+          jm[v * 8 + i] = joint_idx[v * 4 + i], jm[v * 8 + 4 + i] = ji[v * 4 + i];
+          wm[v * 8 + i] = weight[v * 4 + i], wm[v * 8 + 4 + i] = wi[v * 4 + i];
+        }
+      joint_idx.swap(jm);
+      weight.swap(wm);
+      influences = 8;
+      note(where + ": 8 joint influences per vertex reduced to the 4 largest");
+    }
+
+    const uint32_t base = uint32_t(mesh.positions.size());
+    if (uint64_t(base) + count > UINT32_MAX) fail(where + ": more than 2^32 vertices in all");
+    size_t unweighted = 0;
+    for (size_t v = 0; v < count; ++v) {
+      mesh.positions.push_back({float(p[v * 3]), float(p[v * 3 + 1]), float(p[v * 3 + 2])});
+      // The largest 4 influences, renormalised.
+      std::array<std::pair<double, uint16_t>, 8> inf{};
+      double sum = 0.0;
+      for (size_t i = 0; i < influences; ++i) {
+        const double w = weight[v * influences + i];
+        const double j = joint_idx[v * influences + i];
+        if (w < 0.0) fail(where + ": vertex " + std::to_string(v) + " has a negative weight " + num(w));
+        if (w > 0.0 && !(j >= 0 && j < double(remap.size()) && j == std::floor(j)))
+          fail(where + ": vertex " + std::to_string(v) + " has joint " + num(j) + ", the skin has " +
+               std::to_string(remap.size()) + " joints");
+        inf[i] = {w, w > 0.0 ? uint16_t(remap[size_t(j)]) : uint16_t(0)};
+        sum += w;
+      }
+      std::stable_sort(inf.begin(), inf.begin() + std::ptrdiff_t(influences),
+                [](const auto& a, const auto& b) { return a.first > b.first; });
+      double kept = inf[0].first + inf[1].first + inf[2].first + inf[3].first;
+      if (!(sum > 0.0)) {
+        ++unweighted;
+        inf[0] = {1.0, uint16_t(remap[0])};
+        kept = 1.0;
+      }
+      std::array<uint16_t, 4> js{};
+      std::array<float, 4> ws{};
+      for (size_t i = 0; i < 4; ++i) js[i] = inf[i].second, ws[i] = float(inf[i].first / kept);
+      mesh.joints.push_back(js);
+      mesh.weights.push_back(ws);
+    }
+    if (unweighted) note(where + ": " + std::to_string(unweighted) + " vertices without weights are bound to the skin's first joint");
+
+    std::vector<uint32_t> idx;
+    if (prim.indices >= 0) {
+      const std::vector<double> raw = g_.read(prim.indices, TINYGLTF_TYPE_SCALAR, where + " indices");
+      const int ct = m_.accessors[size_t(prim.indices)].componentType;
+      if (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+          ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+        fail(where + " indices: component type " + std::to_string(ct) + " is not an unsigned integer");
+      idx.reserve(raw.size());
+      for (double i : raw) {
+        if (!(i < double(count))) fail(where + ": index " + num(i) + " is past the " + std::to_string(count) + " vertices");
+        idx.push_back(uint32_t(i));
+      }
+    } else {
+      for (size_t i = 0; i < count; ++i) idx.push_back(uint32_t(i));
+    }
+    std::vector<uint32_t> tris;
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+      if (idx.size() % 3) fail(where + ": " + std::to_string(idx.size()) + " indices is not a whole number of triangles");
+      tris = std::move(idx);
+    } else {
+      for (size_t i = 2; i < idx.size(); ++i) {
+        if (mode == TINYGLTF_MODE_TRIANGLE_FAN) tris.insert(tris.end(), {idx[0], idx[i - 1], idx[i]});
+        else if (i % 2 == 0) tris.insert(tris.end(), {idx[i - 2], idx[i - 1], idx[i]});
+        else tris.insert(tris.end(), {idx[i - 1], idx[i - 2], idx[i]});
+      }
+    }
+
+    std::vector<glm::dvec3> n(count, glm::dvec3(0.0));
+    if (!normals.empty()) {
+      const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(w)));
+      for (size_t v = 0; v < count; ++v) n[v] = normal_matrix * glm::dvec3(normals[v * 3], normals[v * 3 + 1], normals[v * 3 + 2]);
+    } else {
+      // Area-weighted face normals: the cross product's length is twice the triangle's area.
+      for (size_t t = 0; t + 2 < tris.size(); t += 3) {
+        auto at = [&](size_t k) {
+          const size_t v = size_t(tris[t + k]) * 3;
+          return glm::dvec3(p[v], p[v + 1], p[v + 2]);
+        };
+        const glm::dvec3 a = at(0), b = at(1), c = at(2);
+        const glm::dvec3 face = glm::cross(b - a, c - a);
+        for (size_t k = 0; k < 3; ++k) n[tris[t + k]] += face;
+      }
+      note(where + ": no NORMAL: computed from the triangles");
+    }
+    for (const glm::dvec3& v : n) {
+      const double len = glm::length(v);
+      mesh.normals.push_back(len > 0.0 ? Vec3{float(v.x / len), float(v.y / len), float(v.z / len)} : Vec3{0, 0, 1});
+    }
+    for (uint32_t i : tris) mesh.indices.push_back(base + i);
+  }
+
+  std::string path_;
+  const tinygltf::Model& m_;
+  Gltf g_;
+  const ImportOptions& options_;
+  Import out_;
+  std::vector<int> parent_;
+  std::vector<int32_t> joint_of_node_;
+  std::vector<int> node_of_joint_;
+  Skeleton skeleton_;
+  std::vector<Trs> rest_;
+  std::vector<std::optional<Trs>> trs_;
+  std::map<int, std::vector<double>> times_;
+};
+
+}  // namespace
+
+Import import_gltf(const std::string& path, const ImportOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": cannot open: not a readable file");
+  char magic[4] = {};
+  {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw Error(path + ": cannot open");
+    f.read(magic, 4);
+  }
+  const bool binary = std::memcmp(magic, "glTF", 4) == 0;
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(skip_image, nullptr);
+  std::string err, warn;
+  try {
+    const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                           : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    if (!ok) {
+      while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
+      throw Error(path + ": not a valid glTF file: " + (err.empty() ? std::string("the loader gives no reason") : err));
+    }
+    Import out = Importer(path, model, options).run();
+    std::istringstream lines(warn);
+    for (std::string line; std::getline(lines, line);)
+      if (!line.empty()) out.notes.push_back(path + ": glTF loader: " + line);
+    return out;
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(path + ": glTF: " + e.what());
+  }
+}
+
+}  // namespace animz
