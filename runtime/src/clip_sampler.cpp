@@ -11,11 +11,14 @@ Status ClipSampler::init(const ClipView& clip, const DecoderOptions& options, st
 }
 
 Status ClipSampler::load(uint32_t frame, const BlockBuffer*& out) {
-  for (BlockBuffer& b : buffers_)
+  for (uint32_t i = 0; i < 2; ++i) {
+    const BlockBuffer& b = buffers_[i];
     if (b.holds(frame) && b.valid_frames() == (1u << clip().block_frames(b.block())) - 1u) {
+      victim_ = i ^ 1u;  // never evict the block just used: a pose may need it and the next one together
       out = &b;
       return Status::Ok;
     }
+  }
   BlockBuffer& b = buffers_[victim_];
   victim_ ^= 1u;
   const uint32_t block = frame / format::kBlockFrames;

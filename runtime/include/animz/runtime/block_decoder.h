@@ -92,6 +92,8 @@ class Decoder {
   std::vector<uint64_t> bit_;
   std::vector<uint8_t> bits_;  // 3 component widths per sub-track
   std::vector<float> affine_;  // 3 x (offset, scale) per sub-track
+  std::vector<float> clip_ranges_;  // 4 x (min, extent) per sub-track
+  uint32_t header_bytes_ = 0;
 };
 
 }  // namespace animz

@@ -6,8 +6,10 @@
 #include <animz/runtime/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 namespace animz::detail {
 
@@ -20,8 +22,13 @@ struct Affine {
 inline constexpr float kInv255 = 1.0f / 255.0f;
 inline constexpr float kInv65535 = 1.0f / 65535.0f;
 
-// 1 / (2^bits - 1) for the quantised widths (1 to 16 bits).
-inline float inverse_levels(uint32_t bits) { return 1.0f / float((1u << bits) - 1u); }
+// 1 / (2^bits - 1) for the quantised widths (1 to 16 bits), computed at compile time (the same correctly
+// rounded quotient a run-time division gives).
+inline constexpr float kInverseLevels[17] = {
+    0.0f,           1.0f / 1.0f,     1.0f / 3.0f,     1.0f / 7.0f,     1.0f / 15.0f,    1.0f / 31.0f,
+    1.0f / 63.0f,   1.0f / 127.0f,   1.0f / 255.0f,   1.0f / 511.0f,   1.0f / 1023.0f,  1.0f / 2047.0f,
+    1.0f / 4095.0f, 1.0f / 8191.0f,  1.0f / 16383.0f, 1.0f / 32767.0f, 1.0f / 65535.0f};
+inline float inverse_levels(uint32_t bits) { return kInverseLevels[bits]; }
 
 // Width of a block's range for a component: the clip extent times the block's 8-bit extent.
 inline float block_extent(float clip_extent, uint32_t extent_q) { return clip_extent * (float(extent_q) * kInv255); }
@@ -41,15 +48,17 @@ inline Affine block_affine(float clip_min, float clip_extent, uint32_t min_q, ui
 // costs no header bits. extents come from block_extent().
 inline void component_bits(const float extent[3], uint32_t bits, uint32_t out[3]) {
   const float widest = std::max(extent[0], std::max(extent[1], extent[2]));
+  const uint32_t w = std::bit_cast<uint32_t>(widest);
   for (int k = 0; k < 3; ++k) {
     if (!(extent[k] > 0.0f)) {
       out[k] = 0;
       continue;
     }
-    // The largest shift with extent * 2^shift <= widest: the number of whole halvings.
-    int shift = std::ilogb(widest) - std::ilogb(extent[k]);
-    if (std::ldexp(extent[k], shift) > widest) --shift;
-    out[k] = bits > uint32_t(shift) ? bits - uint32_t(shift) : 0u;
+    // floor(log2(widest / extent)) from the exponent and mantissa fields: exact for normal floats, and a
+    // fixed rule for the rest, the same on both sides; libm's ilogb would cost more than the samples.
+    const uint32_t e = std::bit_cast<uint32_t>(extent[k]);
+    const int shift = int(w >> 23) - int(e >> 23) - ((w & 0x7fffffu) < (e & 0x7fffffu) ? 1 : 0);
+    out[k] = shift <= 0 ? bits : (bits > uint32_t(shift) ? bits - uint32_t(shift) : 0u);
   }
 }
 
@@ -75,13 +84,13 @@ inline void rebuild_rotation(const float kept[3], uint32_t dropped, float out[4]
 // Reads `bits` (<= 32) bits at bit position `pos`, LSB first, from data of `size` bytes. The caller has checked
 // that pos + bits <= size * 8.
 inline uint32_t read_bits(const uint8_t* data, uint64_t size, uint64_t pos, uint32_t bits) {
+  static_assert(std::endian::native == std::endian::little, "the bit stream is read with little-endian loads");
   const uint64_t byte = pos >> 3;
   uint64_t word = 0;
-  if (byte + 8 <= size) {
-    for (int i = 7; i >= 0; --i) word = (word << 8) | data[byte + uint64_t(i)];  // compiles to one load
-  } else {
-    for (uint64_t i = size; i-- > byte;) word = (word << 8) | data[i];
-  }
+  if (byte + 8 <= size)
+    std::memcpy(&word, data + byte, 8);
+  else
+    std::memcpy(&word, data + byte, size_t(size - byte));
   word >>= (pos & 7u);
   return bits == 32 ? uint32_t(word) : uint32_t(word & ((1ull << bits) - 1ull));
 }
