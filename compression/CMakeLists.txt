@@ -11,6 +11,8 @@ add_library(animz_compression
   src/rate_search.cpp
   src/writer.cpp
   src/file_io.cpp
+  src/export_acl_sjson.cpp
+  src/export_gltf.cpp
 )
 add_library(animz::compression ALIAS animz_compression)
 set_target_properties(animz_compression PROPERTIES EXPORT_NAME compression OUTPUT_NAME animz_compression)

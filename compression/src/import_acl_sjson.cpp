@@ -24,9 +24,10 @@ constexpr uint64_t kMaxSamples = uint64_t(1) << 26;  // frames x bones, for clip
 constexpr uint64_t kMaxFileBytes = uint64_t(1) << 31;
 constexpr int kMaxDepth = 64;  // nesting of skipped values
 
+// Whole numbers in full (a count of 1000000000000 reads better than 1e+12), others to 10 digits.
 std::string num(double v) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
+  std::snprintf(buf, sizeof buf, v == std::floor(v) && std::fabs(v) < 1e15 ? "%.0f" : "%.10g", v);
   return buf;
 }
 
@@ -370,7 +371,8 @@ class SjsonReader {
   }
 
   bool try_number(const Token& t, double& v) const {
-    const bool ok = t.kind == Tok::Number ? parse_decimal(t.text, v) : t.kind == Tok::String && binary_exact_ && parse_hex(t.text, v);
+    const bool ok = t.kind == Tok::Number ? parse_decimal(t.text, v)
+                                          : t.kind == Tok::String && binary_exact_ && parse_hex(t.text, v);
     return ok && std::isfinite(v);
   }
   [[noreturn]] void bad_number(const Token& t, const std::string& what) const {
@@ -463,7 +465,8 @@ class SjsonReader {
         if (key.kind != Tok::Word && key.kind != Tok::String)
           in_.fail(key.line, "bone: expected a key or '}', found " + describe(key));
         in_.expect(Tok::Equals, "'=' after " + in_quotes(key.text));
-        const std::string what = "bone " + (have_name ? in_quotes(b.name) + " " : std::string()) + std::string(key.text);
+        const std::string what =
+            "bone " + (have_name ? in_quotes(b.name) + " " : std::string()) + std::string(key.text);
         if (key.text == "name") {
           b.name = string_value(what);
           have_name = true;
@@ -472,7 +475,8 @@ class SjsonReader {
           have_parent = true;
         } else if (key.text == "vertex_distance") {
           b.vertex_distance = number(what);
-          if (!(b.vertex_distance > 0.0)) in_.fail(key.line, what + " = " + num(b.vertex_distance) + " is not positive");
+          if (!(b.vertex_distance > 0.0))
+            in_.fail(key.line, what + " = " + num(b.vertex_distance) + " is not positive");
         } else if (key.text == "bind_rotation") {
           fixed_array(b.rotation, what);
         } else if (key.text == "bind_translation") {
@@ -513,8 +517,8 @@ class SjsonReader {
       }
       const Token close = in_.next();
       if (close.kind != Tok::RBracket)
-        in_.fail(close.line, what + " sample " + std::to_string(sample) + ": more than " + std::to_string(width) +
-                                 " values");
+        in_.fail(close.line,
+                 what + " sample " + std::to_string(sample) + ": more than " + std::to_string(width) + " values");
     }
   }
 
@@ -583,7 +587,8 @@ class SjsonReader {
       const Bone& b = bones_[i];
       if (b.parent.empty()) continue;
       const auto it = index.find(b.parent);
-      if (it == index.end()) in_.fail(b.line, "bone " + in_quotes(b.name) + ": parent " + in_quotes(b.parent) + " is not a bone");
+      if (it == index.end())
+        in_.fail(b.line, "bone " + in_quotes(b.name) + ": parent " + in_quotes(b.parent) + " is not a bone");
       parent[i] = int64_t(it->second);
     }
     enum : uint8_t { kNew, kOnPath, kDone };

@@ -4,15 +4,16 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string_view>
+#include <unordered_set>
 
 #include "quat_math.h"
 
@@ -53,9 +54,13 @@ std::string fixed(double v, int decimals) {
   return buf;
 }
 
-std::string num(double v) {
+// Whole numbers in full (a count of 1000000000000 reads better than 1e+12), others to `digits` digits.
+std::string num(double v, int digits = 10) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
+  if (v == std::floor(v) && std::fabs(v) < 1e15)
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  else
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
 }
 
@@ -66,7 +71,6 @@ class Parser {
   [[noreturn]] void fail(int line, const std::string& what) const {
     throw Error(path_ + ":" + std::to_string(line) + ": " + what);
   }
-  [[noreturn]] void fail(const std::string& what) const { fail(line_, what); }
 
   // Next whitespace-separated token; empty at the end of the file.
   std::string_view token() {
@@ -119,11 +123,6 @@ class Parser {
   int line() const { return line_; }
   const char* pos() const { return p_; }
   const char* end() const { return end_; }
-  void set_pos(const char* p, int line) {
-    p_ = p;
-    line_ = line;
-  }
-  const std::string& path() const { return path_; }
 
  private:
   void skip_space() {
@@ -146,8 +145,7 @@ bool channel_from(std::string_view t, Channel& c) {
   if (t.size() != 9) return false;
   for (size_t i = 0; i < kNames.size(); ++i) {
     bool same = true;
-    for (size_t k = 0; k < 9 && same; ++k)
-      same = char(std::tolower(static_cast<unsigned char>(t[k]))) == kNames[i][k];
+    for (size_t k = 0; k < 9 && same; ++k) same = char(std::tolower(static_cast<unsigned char>(t[k]))) == kNames[i][k];
     if (same) {
       c = Channel(i);
       return true;
@@ -167,10 +165,12 @@ Hierarchy parse_hierarchy(Parser& in) {
   in.expect("HIERARCHY", "at the start of a BVH file");
   // Explicit stack of open braces (-1 for an End Site) so hostile nesting cannot overflow the call stack.
   std::vector<int32_t> open;
+  std::unordered_set<std::string> names;
   for (;;) {
     const std::string_view t = in.token();
     const int line = in.tok_line();
-    if (t.empty()) in.fail(line, open.empty() ? "no MOTION section" : "the file ends inside the hierarchy (truncated?)");
+    if (t.empty())
+      in.fail(line, open.empty() ? "no MOTION section" : "the file ends inside the hierarchy (truncated?)");
     if (open.empty() && t == "MOTION") {
       if (h.joints.empty()) in.fail(line, "MOTION before any ROOT joint");
       return h;
@@ -182,8 +182,7 @@ Hierarchy parse_hierarchy(Parser& in) {
       BvhJoint j;
       j.name = std::string(in.name_on_line());
       if (j.name.empty()) in.fail(line, std::string(t) + " without a name");
-      for (const BvhJoint& other : h.joints)
-        if (other.name == j.name) in.fail(line, "joint name " + in_quotes(j.name) + " is used twice");
+      if (!names.insert(j.name).second) in.fail(line, "joint name " + in_quotes(j.name) + " is used twice");
       j.parent = open.empty() ? -1 : open.back();
       in.expect("{", ("after " + std::string(t) + " " + in_quotes(j.name)).c_str());
       const std::string context = "in joint " + in_quotes(j.name);
@@ -298,7 +297,6 @@ std::string read_text(const std::string& path) {
   return text;
 }
 
-
 }  // namespace
 
 Import import_bvh(const std::string& path, const ImportOptions& options) {
@@ -321,22 +319,22 @@ Import import_bvh(const std::string& path, const ImportOptions& options) {
   const uint64_t remaining = uint64_t(in.end() - in.pos());
   const double needed = frames_value * double(h.channel_count) * 2.0 - 1.0;
   if (needed > double(remaining))
-    in.fail(frames_line, "Frames: " + num(frames_value) + " with " +
-                             std::to_string(h.channel_count) + " channels needs at least " +
-                             num(needed) + " bytes of motion data, the file has " +
+    in.fail(frames_line, "Frames: " + num(frames_value) + " with " + std::to_string(h.channel_count) +
+                             " channels needs at least " + num(needed) + " bytes of motion data, the file has " +
                              std::to_string(remaining) + " left (truncated or a wrong count)");
-  const uint64_t frame_count = uint64_t(frames_value);
-  if (frame_count * h.joints.size() > kMaxSamples || frame_count > UINT32_MAX)
-    in.fail(frames_line, "Frames: " + std::to_string(frame_count) + " x " + std::to_string(h.joints.size()) +
+  if (frames_value * double(h.joints.size()) > double(kMaxSamples))
+    in.fail(frames_line, "Frames: " + num(frames_value) + " x " + std::to_string(h.joints.size()) +
                              " joints is more than the limit of " + std::to_string(kMaxSamples) + " samples");
+  const uint64_t frame_count = uint64_t(frames_value);
   if (!(frame_time >= 1e-6) || !std::isfinite(float(1.0 / frame_time)))
     in.fail(time_line, "Frame Time: " + num(frame_time) + " s is not a plausible positive frame time");
 
   Import out;
   double unit = options.bvh_unit;
-  if (unit < 0.0 || !std::isfinite(unit)) throw Error(path + ": ImportOptions::bvh_unit " + num(unit) + " is not a unit");
+  if (unit < 0.0 || !std::isfinite(unit))
+    throw Error(path + ": ImportOptions::bvh_unit " + num(unit) + " is not a unit");
   if (unit > 0.0) {
-    out.notes.push_back(path + ": BVH unit: 1 unit = " + std::to_string(unit) + " m (from the options)");
+    out.notes.push_back(path + ": BVH unit: 1 unit = " + num(unit, 7) + " m (from the options)");
   } else {
     const double extent = rest_extent(h);
     if (!(extent > 0.0)) throw Error(path + ": the rest pose has no extent: cannot guess the unit (set bvh_unit)");
@@ -359,7 +357,7 @@ Import import_bvh(const std::string& path, const ImportOptions& options) {
   }
   // The rate is stored rounded to whole hertz when the file's frame time is a rounded 1/N (0.0083333 -> 120).
   double rate = 1.0 / frame_time;
-  if (std::fabs(rate - std::round(rate)) <= 1e-3) rate = std::round(rate);
+  if (rate >= 1.0 && std::fabs(rate - std::round(rate)) <= 1e-3) rate = std::round(rate);
   clip.sample_rate = float(rate);
   clip.frame_count = uint32_t(frame_count);
   clip.samples.resize(frame_count * n);
@@ -399,8 +397,8 @@ Import import_bvh(const std::string& path, const ImportOptions& options) {
     }
     if (count == 0 && h.channel_count != 0) continue;  // blank line
     if (count != values.size())
-      in.fail(line, "frame " + std::to_string(frame) + " has " + std::to_string(count) + " values, the channels call for " +
-                        std::to_string(values.size()) + " (truncated line?)");
+      in.fail(line, "frame " + std::to_string(frame) + " has " + std::to_string(count) +
+                        " values, the channels call for " + std::to_string(values.size()) + " (truncated line?)");
     size_t k = 0;
     for (size_t j = 0; j < n; ++j) {
       const BvhJoint& b = h.joints[j];

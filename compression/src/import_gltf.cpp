@@ -28,9 +28,10 @@ constexpr uint64_t kMaxSamples = uint64_t(1) << 26;  // frames x joints of one c
 constexpr size_t kMaxJoints = 65535;                 // SkinnedMesh joint indices are 16-bit
 constexpr float kDefaultRate = 30.0f;
 
+// Whole numbers in full (a count of 1000000000000 reads better than 1e+12), others to 10 digits.
 std::string num(double v) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
+  std::snprintf(buf, sizeof buf, v == std::floor(v) && std::fabs(v) < 1e15 ? "%.0f" : "%.10g", v);
   return buf;
 }
 
@@ -133,14 +134,17 @@ class Gltf {
     }
     if (a.sparse.isSparse) {
       const size_t n = size_t(std::max(a.sparse.count, 0));
-      if (a.sparse.count < 1 || n > a.count) fail(where + ": sparse count " + std::to_string(a.sparse.count) + " is out of range");
+      if (a.sparse.count < 1 || n > a.count)
+        fail(where + ": sparse count " + std::to_string(a.sparse.count) + " is out of range");
       const size_t isize = component_size(a.sparse.indices.componentType);
       if (isize == 0 || a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
         fail(where + ": sparse indices have component type " + std::to_string(a.sparse.indices.componentType));
-      const auto idx = view(a.sparse.indices.bufferView, size_t(std::max(a.sparse.indices.byteOffset, 0)), n, isize,
-                            where + " sparse indices");
-      const auto val = view(a.sparse.values.bufferView, size_t(std::max(a.sparse.values.byteOffset, 0)), n, elem,
-                            where + " sparse values");
+      if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0)
+        fail(where + ": negative sparse byte offset");
+      const auto idx =
+          view(a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset), n, isize, where + " sparse indices");
+      const auto val =
+          view(a.sparse.values.bufferView, size_t(a.sparse.values.byteOffset), n, elem, where + " sparse values");
       for (size_t k = 0; k < n; ++k) {
         const double i = load_component(idx.first + k * isize, a.sparse.indices.componentType, false);
         if (!(i >= 0 && i < double(a.count))) fail(where + ": sparse index " + num(i) + " is out of range");
@@ -170,12 +174,15 @@ class Gltf {
       fail(where + ": buffer view " + std::to_string(index) + " (bytes " + std::to_string(v.byteOffset) + " + " +
            std::to_string(v.byteLength) + ") runs past the end of its " + std::to_string(data.size()) + "-byte buffer");
     const size_t stride = v.byteStride ? v.byteStride : elem;
-    if (stride < elem) fail(where + ": byte stride " + std::to_string(stride) + " is less than an element's " +
-                            std::to_string(elem) + " bytes");
-    // count <= byteLength keeps the products below from overflowing.
-    if (count > 0 && (count > v.byteLength || offset > v.byteLength || (count - 1) * stride + elem > v.byteLength - offset))
+    if (stride < elem)
+      fail(where + ": byte stride " + std::to_string(stride) + " is less than an element's " + std::to_string(elem) +
+           " bytes");
+    // Divided rather than multiplied out, so that no count or stride in the file can overflow the bound.
+    if (count > 0 &&
+        (offset > v.byteLength || elem > v.byteLength - offset || count - 1 > (v.byteLength - offset - elem) / stride))
       fail(where + ": " + std::to_string(count) + " elements at offset " + std::to_string(offset) +
-           " run past the end of buffer view " + std::to_string(index) + " (" + std::to_string(v.byteLength) + " bytes)");
+           " run past the end of buffer view " + std::to_string(index) + " (" + std::to_string(v.byteLength) +
+           " bytes)");
     return {data.data() + v.byteOffset + offset, stride};
   }
 
@@ -206,9 +213,7 @@ Transform to_transform(const Trs& x) {
 }
 
 // A glTF quaternion (x, y, z, w), normalised.
-glm::dquat load_quat(const double* q) {
-  return glm::normalize(glm::dquat(q[3], q[0], q[1], q[2]));
-}
+glm::dquat load_quat(const double* q) { return glm::normalize(glm::dquat(q[3], q[0], q[1], q[2])); }
 
 double quat_length(const double* q) { return std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]); }
 
@@ -270,7 +275,8 @@ class Importer {
       for (int c : m_.nodes[i].children) {
         if (c < 0 || size_t(c) >= n) fail(node_label(int(i)) + ": child " + std::to_string(c) + " does not exist");
         if (parent_[size_t(c)] >= 0)
-          fail(node_label(c) + " has two parents (" + std::to_string(parent_[size_t(c)]) + " and " + std::to_string(i) + ")");
+          fail(node_label(c) + " has two parents (" + std::to_string(parent_[size_t(c)]) + " and " + std::to_string(i) +
+               ")");
         parent_[size_t(c)] = int(i);
       }
     // With one parent each, a node is on a cycle when its chain of parents is longer than the node count.
@@ -302,7 +308,8 @@ class Importer {
         if (!std::isfinite(d)) fail(where + ": " + what + " holds NaN or infinite values");
     };
     if (!node.matrix.empty()) {
-      if (node.matrix.size() != 16) fail(where + ": matrix has " + std::to_string(node.matrix.size()) + " numbers, not 16");
+      if (node.matrix.size() != 16)
+        fail(where + ": matrix has " + std::to_string(node.matrix.size()) + " numbers, not 16");
       finite(node.matrix, "matrix");
       const glm::dmat4 mat = glm::make_mat4(node.matrix.data());
       x.t = glm::dvec3(mat[3]);
@@ -318,8 +325,8 @@ class Importer {
         r[c] /= x.s[c];
       }
       if (!degenerate) x.r = glm::normalize(glm::quat_cast(r));
-      const double shear = std::max({std::fabs(glm::dot(r[0], r[1])), std::fabs(glm::dot(r[1], r[2])),
-                                     std::fabs(glm::dot(r[0], r[2]))});
+      const double shear =
+          std::max({std::fabs(glm::dot(r[0], r[1])), std::fabs(glm::dot(r[1], r[2])), std::fabs(glm::dot(r[0], r[2]))});
       if (degenerate || shear > 1e-4 || mat[0][3] != 0.0 || mat[1][3] != 0.0 || mat[2][3] != 0.0 || mat[3][3] != 1.0)
         note(where + ": its matrix is not a rotation, translation and scale; the closest such transform is used");
       return x;
@@ -351,7 +358,8 @@ class Importer {
       const tinygltf::Skin& skin = m_.skins[s];
       if (skin.joints.empty()) fail("skin " + std::to_string(s) + " has no joints");
       for (int j : skin.joints) {
-        if (j < 0 || size_t(j) >= n) fail("skin " + std::to_string(s) + ": joint node " + std::to_string(j) + " does not exist");
+        if (j < 0 || size_t(j) >= n)
+          fail("skin " + std::to_string(s) + ": joint node " + std::to_string(j) + " does not exist");
         for (int k = j; k >= 0 && !in_skeleton[size_t(k)]; k = parent_[size_t(k)]) in_skeleton[size_t(k)] = 1;
       }
     }
@@ -372,7 +380,8 @@ class Importer {
       }
     }
     if (node_of_joint_.size() > kMaxJoints)
-      fail("the skeleton has " + std::to_string(node_of_joint_.size()) + " joints, more than " + std::to_string(kMaxJoints));
+      fail("the skeleton has " + std::to_string(node_of_joint_.size()) + " joints, more than " +
+           std::to_string(kMaxJoints));
     std::map<std::string, int> used;
     for (int node : node_of_joint_) {
       const std::string& given = m_.nodes[size_t(node)].name;
@@ -408,19 +417,15 @@ class Importer {
   // The common spacing of all key times when they lie on one uniform grid, else 0.
   static double uniform_spacing(std::vector<double> all) {
     std::sort(all.begin(), all.end());
-    const double span = all.back() - all.front();
-    if (!(span > 0.0)) return 0.0;
-    const double scale = std::max(std::fabs(all.front()), std::fabs(all.back()));
-    // Key times are float32: allow their rounding on top of the relative tolerance.
-    const double float_slop = 4.0 * scale * 1.2e-7;
+    // Key times are float32: allow each its rounding on top of the relative tolerance.
+    auto slop = [](double t) { return 4.0 * 1.2e-7 * std::fabs(t); };
     std::vector<double> keys;
     for (double t : all)
-      if (keys.empty() || t - keys.back() > float_slop) keys.push_back(t);
+      if (keys.empty() || t - keys.back() > slop(t)) keys.push_back(t);
     if (keys.size() < 2) return 0.0;
-    const double dt = span / double(keys.size() - 1);
-    const double tol = 1e-4 * dt + float_slop;
+    const double dt = (keys.back() - keys.front()) / double(keys.size() - 1);
     for (size_t k = 0; k < keys.size(); ++k)
-      if (std::fabs(keys[k] - (keys.front() + double(k) * dt)) > tol) return 0.0;
+      if (std::fabs(keys[k] - (keys.front() + double(k) * dt)) > 1e-4 * dt + slop(keys[k])) return 0.0;
     return dt;
   }
 
@@ -445,9 +450,12 @@ class Importer {
       if (size_t(ch.target_node) >= m_.nodes.size())
         fail(where + ": target node " + std::to_string(ch.target_node) + " does not exist");
       ChannelData d;
-      if (ch.target_path == "translation") d.path = ChannelData::kTranslation;
-      else if (ch.target_path == "rotation") d.path = ChannelData::kRotation;
-      else if (ch.target_path == "scale") d.path = ChannelData::kScale;
+      if (ch.target_path == "translation")
+        d.path = ChannelData::kTranslation;
+      else if (ch.target_path == "rotation")
+        d.path = ChannelData::kRotation;
+      else if (ch.target_path == "scale")
+        d.path = ChannelData::kScale;
       else if (ch.target_path == "weights") {
         ++weights;
         continue;
@@ -469,10 +477,14 @@ class Importer {
       if (ch.sampler < 0 || size_t(ch.sampler) >= anim.samplers.size())
         fail(where + ": sampler " + std::to_string(ch.sampler) + " does not exist");
       const tinygltf::AnimationSampler& s = anim.samplers[size_t(ch.sampler)];
-      if (s.interpolation.empty() || s.interpolation == "LINEAR") d.interp = ChannelData::kLinear;
-      else if (s.interpolation == "STEP") d.interp = ChannelData::kStep;
-      else if (s.interpolation == "CUBICSPLINE") d.interp = ChannelData::kCubic;
-      else fail(where + ": unknown interpolation '" + s.interpolation + "'");
+      if (s.interpolation.empty() || s.interpolation == "LINEAR")
+        d.interp = ChannelData::kLinear;
+      else if (s.interpolation == "STEP")
+        d.interp = ChannelData::kStep;
+      else if (s.interpolation == "CUBICSPLINE")
+        d.interp = ChannelData::kCubic;
+      else
+        fail(where + ": unknown interpolation '" + s.interpolation + "'");
       d.where = where;
       d.times = &times(s.input, where);
       const int type = d.path == ChannelData::kRotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3;
@@ -504,9 +516,11 @@ class Importer {
     if (rate == 0.0) {
       const double dt = all.empty() ? 0.0 : uniform_spacing(all);
       rate = dt > 0.0 ? 1.0 / dt : kDefaultRate;
-      if (std::fabs(rate - std::round(rate)) <= 1e-3) rate = std::round(rate);
-      if (dt > 0.0) note(label + ": " + num(rate) + " Hz, the spacing of its keyframes");
-      else if (t1 > t0) note(label + ": keyframes not uniformly spaced, resampled at " + num(rate) + " Hz");
+      if (rate >= 1.0 && std::fabs(rate - std::round(rate)) <= 1e-3) rate = std::round(rate);
+      if (dt > 0.0)
+        note(label + ": " + num(rate) + " Hz, the spacing of its keyframes");
+      else if (t1 > t0)
+        note(label + ": keyframes not uniformly spaced, resampled at " + num(rate) + " Hz");
     }
     if (t0 != 0.0) note(label + " starts at " + num(t0) + " s; its first frame is there");
     const double frames = std::round((t1 - t0) * rate) + 1.0;
@@ -588,7 +602,8 @@ class Importer {
     const std::string where = "skin " + std::to_string(s) + " inverseBindMatrices";
     const std::vector<double> m = g_.read(skin.inverseBindMatrices, TINYGLTF_TYPE_MAT4, where);
     if (m.size() / 16 < skin.joints.size())
-      fail(where + ": " + std::to_string(m.size() / 16) + " matrices for " + std::to_string(skin.joints.size()) + " joints");
+      fail(where + ": " + std::to_string(m.size() / 16) + " matrices for " + std::to_string(skin.joints.size()) +
+           " joints");
     for (size_t j = 0; j < out.size(); ++j) out[j] = glm::make_mat4(&m[j * 16]);
     return out;
   }
@@ -632,14 +647,16 @@ class Importer {
     std::vector<glm::dmat4> skin_ibm = inverse_binds(size_t(skin));
     glm::dmat4 b = world[size_t(remap[0])] * skin_ibm[0];
     double spread = 0.0;
-    for (size_t j = 1; j < remap.size(); ++j) spread = std::max(spread, max_difference(world[size_t(remap[j])] * skin_ibm[j], b));
+    for (size_t j = 1; j < remap.size(); ++j)
+      spread = std::max(spread, max_difference(world[size_t(remap[j])] * skin_ibm[j], b));
     if (spread > 1e-4 || !(std::fabs(glm::determinant(b)) > 1e-12)) {
       note("the rest pose (node transforms) is not the bind pose of the inverse bind matrices (they differ by up to " +
            num(spread) + "): positions and inverse_bind are as the file has them; pose the mesh with a clip");
       b = glm::dmat4(1.0);
     } else if (max_difference(b, glm::dmat4(1.0)) > 1e-6) {
-      note("the skin's bind space is the skeleton's object space moved by a common transform: positions are moved "
-           "into object space and inverse_bind compensates");
+      note(
+          "the skin's bind space is the skeleton's object space moved by a common transform: positions are moved "
+          "into object space and inverse_bind compensates");
     }
     const glm::dmat4 b_inverse = glm::inverse(b);
 
@@ -663,8 +680,9 @@ class Importer {
     for (int node : nodes) {
       const tinygltf::Mesh& m = m_.meshes[size_t(m_.nodes[size_t(node)].mesh)];
       for (size_t p = 0; p < m.primitives.size(); ++p)
-        add_primitive(m.primitives[p], "mesh " + std::to_string(m_.nodes[size_t(node)].mesh) + " primitive " + std::to_string(p),
-                      remap, b, mesh);
+        add_primitive(m.primitives[p],
+                      "mesh " + std::to_string(m_.nodes[size_t(node)].mesh) + " primitive " + std::to_string(p), remap,
+                      b, mesh);
     }
     if (mesh.positions.empty()) {
       note("the skinned meshes have no triangles: no mesh");
@@ -711,7 +729,8 @@ class Importer {
              " vertices");
       return v;
     };
-    const std::vector<double> normals = nrm >= 0 ? per_vertex(nrm, TINYGLTF_TYPE_VEC3, "NORMAL") : std::vector<double>{};
+    const std::vector<double> normals =
+        nrm >= 0 ? per_vertex(nrm, TINYGLTF_TYPE_VEC3, "NORMAL") : std::vector<double>{};
     std::vector<double> joint_idx = per_vertex(j0, TINYGLTF_TYPE_VEC4, "JOINTS_0");
     std::vector<double> weight = per_vertex(w0, TINYGLTF_TYPE_VEC4, "WEIGHTS_0");
     size_t influences = 4;
@@ -749,7 +768,7 @@ class Importer {
         sum += w;
       }
       std::stable_sort(inf.begin(), inf.begin() + std::ptrdiff_t(influences),
-                [](const auto& a, const auto& b) { return a.first > b.first; });
+                       [](const auto& a, const auto& b) { return a.first > b.first; });
       double kept = inf[0].first + inf[1].first + inf[2].first + inf[3].first;
       if (!(sum > 0.0)) {
         ++unweighted;
@@ -762,7 +781,8 @@ class Importer {
       mesh.joints.push_back(js);
       mesh.weights.push_back(ws);
     }
-    if (unweighted) note(where + ": " + std::to_string(unweighted) + " vertices without weights are bound to the skin's first joint");
+    if (unweighted)
+      note(where + ": " + std::to_string(unweighted) + " vertices without weights are bound to the skin's first joint");
 
     std::vector<uint32_t> idx;
     if (prim.indices >= 0) {
@@ -773,7 +793,8 @@ class Importer {
         fail(where + " indices: component type " + std::to_string(ct) + " is not an unsigned integer");
       idx.reserve(raw.size());
       for (double i : raw) {
-        if (!(i < double(count))) fail(where + ": index " + num(i) + " is past the " + std::to_string(count) + " vertices");
+        if (!(i < double(count)))
+          fail(where + ": index " + num(i) + " is past the " + std::to_string(count) + " vertices");
         idx.push_back(uint32_t(i));
       }
     } else {
@@ -781,20 +802,25 @@ class Importer {
     }
     std::vector<uint32_t> tris;
     if (mode == TINYGLTF_MODE_TRIANGLES) {
-      if (idx.size() % 3) fail(where + ": " + std::to_string(idx.size()) + " indices is not a whole number of triangles");
+      if (idx.size() % 3)
+        fail(where + ": " + std::to_string(idx.size()) + " indices is not a whole number of triangles");
       tris = std::move(idx);
     } else {
       for (size_t i = 2; i < idx.size(); ++i) {
-        if (mode == TINYGLTF_MODE_TRIANGLE_FAN) tris.insert(tris.end(), {idx[0], idx[i - 1], idx[i]});
-        else if (i % 2 == 0) tris.insert(tris.end(), {idx[i - 2], idx[i - 1], idx[i]});
-        else tris.insert(tris.end(), {idx[i - 1], idx[i - 2], idx[i]});
+        if (mode == TINYGLTF_MODE_TRIANGLE_FAN)
+          tris.insert(tris.end(), {idx[0], idx[i - 1], idx[i]});
+        else if (i % 2 == 0)
+          tris.insert(tris.end(), {idx[i - 2], idx[i - 1], idx[i]});
+        else
+          tris.insert(tris.end(), {idx[i - 1], idx[i - 2], idx[i]});
       }
     }
 
     std::vector<glm::dvec3> n(count, glm::dvec3(0.0));
     if (!normals.empty()) {
       const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(w)));
-      for (size_t v = 0; v < count; ++v) n[v] = normal_matrix * glm::dvec3(normals[v * 3], normals[v * 3 + 1], normals[v * 3 + 2]);
+      for (size_t v = 0; v < count; ++v)
+        n[v] = normal_matrix * glm::dvec3(normals[v * 3], normals[v * 3 + 1], normals[v * 3 + 2]);
     } else {
       // Area-weighted face normals: the cross product's length is twice the triangle's area.
       for (size_t t = 0; t + 2 < tris.size(); t += 3) {

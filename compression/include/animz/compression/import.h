@@ -12,6 +12,9 @@
 namespace animz {
 
 // A skinned triangle mesh, in the skeleton's object space (metres), for the viewer and the mesh error metric.
+// It skins as glTF defines: v' = sum of weight * object(joint) * inverse_bind[joint] * v. When the file's rest pose
+// is its bind pose, the unskinned positions lie on the rest pose. When it is not (Castle Game Engine's characters
+// keep an animation pose in their nodes; a note says so), only a skinned pose places the mesh.
 struct SkinnedMesh {
   std::vector<Vec3> positions;
   std::vector<Vec3> normals;
@@ -24,15 +27,18 @@ struct SkinnedMesh {
 
 struct ImportOptions {
   // Resampling rate for glTF; 0 keeps each clip's own rate when its keyframes are uniformly spaced, else 30 Hz.
+  // A glTF clip starts at its first keyframe and has round(duration * rate) + 1 frames; the last one clamps to the
+  // last key. BVH and ACL clips keep the rate they are stored at.
   float sample_rate = 0.0f;
-  // Metres per BVH unit; 0 guesses from the rest pose's height, assuming a human-sized character.
+  // Metres per BVH unit; 0 guesses from the rest pose's size (its largest extent, End Sites included), assuming a
+  // human-sized character: the one of 1 mm, 1 cm, 1 inch, 5.6444 cm (CMU's conversions) and 1 m closest to 1.7 m.
   float bvh_unit = 0.0f;
   // Joint names whose shell distance becomes 1 m.
   std::vector<std::string> high_accuracy;
 };
 
 struct Import {
-  std::vector<Clip> clips;            // a glTF file gives one clip per animation
+  std::vector<Clip> clips;            // a glTF file gives one clip per animation (none when it has none)
   std::optional<SkinnedMesh> mesh;    // glTF only
   std::vector<std::string> notes;     // what the importer chose or ignored (the BVH unit, channels skipped, ...)
 };
@@ -40,8 +46,11 @@ struct Import {
 // Picks the importer by extension: .gltf, .glb, .bvh, .acl.sjson (or .sjson).
 Import import_file(const std::string& path, const ImportOptions& options = {});
 
+// The skeleton is every skin's joints and their ancestors (unnamed nodes are named node_<index>); .gltf with
+// external or data-URI buffers, or .glb (told apart by content).
 Import import_gltf(const std::string& path, const ImportOptions& options = {});
 Import import_bvh(const std::string& path, const ImportOptions& options = {});
+// Decimal or binary-exact; centimetres become metres and each bone's vertex_distance its shell distance.
 Import import_acl_sjson(const std::string& path, const ImportOptions& options = {});
 
 }  // namespace animz
