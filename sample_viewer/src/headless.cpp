@@ -1,0 +1,152 @@
+// Headless frontend: an OSMesa context, an offscreen multisampled target, PNG + JSON per run.
+#include "frontends.h"
+
+#include "app.h"
+#include "image.h"
+#include "json.h"
+#include "osmesa_context.h"
+#include "skinning.h"
+#include "ui.h"
+
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace animz::view {
+
+namespace {
+
+using namespace gl;
+
+// Pixel bounds (x0, y0, x1, y1; top-left origin, inclusive-exclusive) of the drawn mesh.
+std::array<int, 4> screen_bounds(const App& app, const glm::mat4& view_proj, int width, int height) {
+  const bool lossy = app.draw.show == Show::Compressed && app.frame.has_lossy;
+  std::vector<glm::vec3> skinned;
+  skin_positions(app.session.mesh(), lossy ? app.frame.lossy_palette : app.frame.raw_palette, skinned);
+  float x0 = float(width), y0 = float(height), x1 = 0.0f, y1 = 0.0f;
+  for (const glm::vec3& p : skinned) {
+    const glm::vec4 c = view_proj * glm::vec4(p, 1.0f);
+    if (c.w <= 0.0f) continue;
+    const float x = (c.x / c.w * 0.5f + 0.5f) * float(width), y = (0.5f - c.y / c.w * 0.5f) * float(height);
+    x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+  }
+  auto clamp = [](float v, int hi) { return std::clamp(int(std::floor(v)), 0, hi); };
+  if (x1 < x0) return {0, 0, 0, 0};
+  return {clamp(x0, width), clamp(y0, height), clamp(x1 + 1.0f, width), clamp(y1 + 1.0f, height)};
+}
+
+}  // namespace
+
+int run_headless(const Options& options) {
+  const int w = options.width, h = options.height;
+  OffscreenContext context(w, h);
+  if (const char* missing = gl::load(&OffscreenContext::get_proc))
+    throw std::runtime_error(std::string("OSMesa lacks ") + missing);
+
+  auto app = make_app(options, w, h);
+  const Clip& clip = app->session.clip();
+  const int begin = options.frame_begin;
+  const int end = options.frame_end < 0 ? int(clip.frame_count) : std::min(options.frame_end, int(clip.frame_count));
+  if (begin >= end)
+    throw UsageError("--frames: clip '" + clip.name + "' has frames 0:" + std::to_string(clip.frame_count));
+
+  Renderer renderer;
+  RenderTarget target(w, h, options.samples);
+  if (options.ui) {
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGuiIO& io = ImGui::GetIO();
+    io.IniFilename = nullptr;
+    io.DisplaySize = {float(w), float(h)};
+    io.DeltaTime = 1.0f / 30.0f;
+    ImGui::StyleColorsDark();
+    ImGui_ImplOpenGL3_Init("#version 330");
+  }
+
+  std::filesystem::create_directories(options.out_dir);
+  std::ostringstream frames_json;
+  std::vector<uint8_t> rgba;
+  double total_ms = 0.0, first_ms = 0.0;  // the first frame also compiles shaders: kept apart
+  int rendered = 0;
+  for (int f = begin; f < end; f += options.frame_step, ++rendered) {
+    app->playback.time = double(f) / clip.sample_rate;
+    app->evaluate();
+    renderer.set_mesh(app->session.mesh());
+    const auto start = std::chrono::steady_clock::now();
+    if (options.ui) {
+      // Auto-sized windows take a frame to measure themselves: lay the panel out once unseen first.
+      for (int pass = f == begin ? 0 : 1; pass < 2; ++pass) {
+        ImGui_ImplOpenGL3_NewFrame();
+        ImGui::NewFrame();
+        draw_panel(*app);
+        ImGui::Render();
+      }
+      app->set_viewport(w, h, panel_inset(*app));
+    }
+    target.bind();
+    renderer.draw(app->camera, w, h, app->inset, clip.skeleton, app->frame, app->session.bounds(), app->draw);
+    if (options.ui) ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    glFinish();
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    app->render_ms = ms;
+    if (rendered == 0) first_ms = ms;
+    else total_ms += ms;
+    target.read(rgba);
+
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", f);
+    const std::string path = (std::filesystem::path(options.out_dir) / name).string();
+    if (!write_png(path, w, h, rgba)) throw std::runtime_error("cannot write " + path);
+
+    const FrameFigures& fig = app->frame.figures;
+    const auto box = screen_bounds(*app, app->view_projection(), w, h);
+    frames_json << (f == begin ? "\n" : ",\n") << "    {\"frame\": " << f << ", \"time\": " << json_number(fig.time)
+                << ", \"image\": " << json_string(name)
+                << ", \"max_joint_error_mm\": " << json_number(fig.max_joint_error * 1000.0)
+                << ", \"worst_joint\": " << json_string(clip.skeleton.names[fig.worst_joint])
+                << ", \"worst_joint_index\": " << fig.worst_joint
+                << ", \"max_vertex_error_mm\": " << json_number(fig.max_vertex_error * 1000.0)
+                << ", \"decode_us\": " << json_number(fig.decode_us) << ", \"render_ms\": " << json_number(ms)
+                << ", \"bbox_px\": [" << box[0] << ", " << box[1] << ", " << box[2] << ", " << box[3] << "]}";
+  }
+  if (options.ui) {
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui::DestroyContext();
+  }
+
+  PoseSource* lossy = app->session.lossy();
+  const std::vector<float>& strip = app->session.error_strip();
+  std::ostringstream json;
+  json << "{\n  \"source\": " << json_string(options.source) << ",\n  \"clip\": " << json_string(clip.name)
+       << ",\n  \"clip_index\": " << app->session.clip_index() << ",\n  \"joints\": " << clip.joint_count()
+       << ",\n  \"frame_count\": " << clip.frame_count << ",\n  \"sample_rate\": " << json_float(clip.sample_rate)
+       << ",\n  \"vertices\": " << app->session.mesh().positions.size()
+       << ",\n  \"generated_body\": " << (app->session.scene().mesh_generated[app->session.scene().mesh_of_clip[app->session.clip_index()]] ? "true" : "false")
+       << ",\n  \"width\": " << w << ",\n  \"height\": " << h
+       << ",\n  \"heat_threshold_mm\": " << json_float(app->draw.heat_threshold * 1000.0f)
+       << ",\n  \"lossy\": " << (lossy ? json_string(lossy->label()) : "null")
+       << ",\n  \"raw_bytes\": " << clip.raw_bytes()
+       << ",\n  \"compressed_bytes\": " << (lossy ? std::to_string(lossy->size_bytes()) : "null")
+       << ",\n  \"streamed\": " << (lossy && lossy->stream_stats().streamed ? "true" : "false")
+       << ",\n  \"stream_misses\": " << (lossy ? lossy->stream_stats().misses : 0)
+       << ",\n  \"clip_max_error_mm\": "
+       << (strip.empty() ? "null" : json_number(*std::max_element(strip.begin(), strip.end()) * 1000.0))
+       << ",\n  \"first_render_ms\": " << json_number(first_ms) << ",\n  \"mean_render_ms\": "
+       << json_number(rendered > 1 ? total_ms / (rendered - 1) : first_ms) << ",\n  \"frames\": ["
+       << frames_json.str() << "\n  ]\n}\n";
+  const std::string json_path = (std::filesystem::path(options.out_dir) / "frames.json").string();
+  std::ofstream(json_path) << json.str();
+  std::cout << "animz-view: " << rendered << " frames of '" << clip.name << "' (" << w << "x" << h << ") to "
+            << options.out_dir << ", " << json_number(rendered > 1 ? total_ms / (rendered - 1) : first_ms)
+            << " ms per frame (first " << json_number(first_ms) << " ms)\n";
+  return 0;
+}
+
+}  // namespace animz::view

@@ -1,0 +1,45 @@
+// animz-view: the command line.
+#pragma once
+
+#include "renderer.h"
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace animz::view {
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Options {
+  std::string source;            // glTF, BVH or ACL sjson
+  std::string compressed;        // --compressed FILE: the lossy clip, an .animz made from the source
+  bool compress = false;         // --compress, or implied by --threshold: compress in-process
+  bool stream = false;           // --stream: play the lossy clip through animz::streaming
+  float threshold_mm = 0.1f;     // --threshold MM: the compression bound for every joint
+  float heat_mm = 0.1f;          // --heat MM: green at or below, red at 10x
+  std::string clip;              // --clip NAME|INDEX
+  bool headless = false;         // --headless: OSMesa, no display
+  int frame_begin = 0;           // --frames A:B renders frames [A, B) of the clip; --frames N is 0:N
+  int frame_end = -1;            // -1: to the end (headless) or forever (window)
+  int frame_step = 1;            // --frames A:B:STEP
+  int width = 0, height = 0;     // --size WxH; 0 picks 256x192 headless, 1280x720 in a window
+  std::string out_dir = ".";     // --out DIR: headless PNGs and frames.json
+  std::string screenshot;        // --screenshot FILE: window, after the last frame
+  std::optional<Show> show;      // --show raw|compressed|both
+  std::optional<bool> overlay;   // --overlay / --no-overlay
+  std::optional<bool> bones;     // --bones / --no-bones
+  bool floor = true;             // --no-floor
+  bool ui = false;               // --ui: draw the panel into headless frames too
+  std::optional<float> yaw_deg, pitch_deg;  // --view YAW,PITCH (degrees)
+  int samples = 4;               // --msaa N
+  bool help = false;
+};
+
+// Throws UsageError naming the bad argument.
+Options parse_options(int argc, char** argv);
+const char* usage();
+
+}  // namespace animz::view

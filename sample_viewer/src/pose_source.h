@@ -1,0 +1,58 @@
+// animz-view: where a pose comes from. The viewer compares a "lossy" source (a compressed clip, decoded by the
+// runtime) against the raw clip; both sit behind this interface so the renderer, the error overlay and the
+// stats never care which codec, file or streamer produced the pose.
+// (Not animz::PoseSource from error.h, a std::function for measure_error; as_function() adapts to it.)
+#pragma once
+
+#include <animz/compression/clip.h>
+#include <animz/compression/error.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace animz::view {
+
+// Streaming figures, when the source reads blocks through a streamer.
+struct StreamStats {
+  bool streamed = false;
+  uint32_t resident_blocks = 0;
+  uint32_t total_blocks = 0;
+  uint64_t misses = 0;
+};
+
+struct PoseSource {
+  virtual ~PoseSource() = default;
+  // Local pose at t seconds, clamped to the clip, into local[joint_count].
+  virtual void sample(double t, Transform* local) = 0;
+  // What to call it in the panel: "raw", "animz 0.1 mm", a file name.
+  virtual std::string label() const = 0;
+  // Bytes the clip takes in this form.
+  virtual uint64_t size_bytes() const = 0;
+  // Mean stored bits per animated component per frame, one value per block (format::kBlockFrames frames);
+  // empty when the source has no blocks.
+  virtual std::vector<float> block_bit_rates() const { return {}; }
+  virtual StreamStats stream_stats() const { return {}; }
+  // What whole-clip analyses (the error strip) sample: this source, or for a streamed clip the same bytes
+  // decoded directly, which gives the same poses without disturbing playback.
+  virtual PoseSource& analysis() { return *this; }
+};
+
+// The clip as imported: linear interpolation between frames (animz::sample_local), 40 bytes per joint-frame.
+class RawPoseSource final : public PoseSource {
+ public:
+  explicit RawPoseSource(const Clip& clip) : clip_(clip) {}
+  void sample(double t, Transform* local) override { sample_local(clip_, t, Wrap::Clamp, local); }
+  std::string label() const override { return "raw"; }
+  uint64_t size_bytes() const override { return clip_.raw_bytes(); }
+
+ private:
+  const Clip& clip_;
+};
+
+// For animz::measure_error and friends. The source must outlive the function.
+inline animz::PoseSource as_function(PoseSource& source) {
+  return [&source](double t, Transform* out) { source.sample(t, out); };
+}
+
+}  // namespace animz::view
