@@ -1,0 +1,302 @@
+// The animz command-line tool, run as a subprocess: compress -> info -> verify -> decompress round trips on real
+// clips, exit codes and messages for wrong arguments and damaged files, and atomic output.
+#include <animz/compression/import.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "test_data.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+  int code = -1;  // exit code, or 128 + signal
+  std::string out, err;
+};
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// A scratch folder per test case (ctest runs cases in parallel), removed at the end.
+struct Scratch {
+  fs::path dir;
+  explicit Scratch(const std::string& name)
+      : dir(fs::temp_directory_path() / ("animz_cli_test_" + name + "_" + std::to_string(getpid()))) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~Scratch() {
+    std::error_code ec;
+    fs::permissions(dir, fs::perms::owner_all, fs::perm_options::add, ec);
+    fs::remove_all(dir, ec);
+  }
+  std::string operator/(const std::string& name) const { return (dir / name).string(); }
+};
+
+// Runs `animz ARGS...` through the shell; prefix is shell text put before it (e.g. "ulimit -f 8;").
+Run run_animz(const Scratch& s, const std::vector<std::string>& args, const std::string& prefix = "") {
+  std::string cmd = prefix + " exec " + quote(ANIMZ_CLI);
+  for (const std::string& a : args) cmd += " " + quote(a);
+  const std::string out = s / ".stdout", err = s / ".stderr";
+  cmd = "(" + cmd + ") >" + quote(out) + " 2>" + quote(err);
+  const int status = std::system(cmd.c_str());
+  Run r;
+  if (WIFEXITED(status)) r.code = WEXITSTATUS(status);
+  r.out = read_text(out);
+  r.err = read_text(err);
+  fs::remove(out);
+  fs::remove(err);
+  // In a sanitizer build a report from the tool must fail the test, even where exit 1 is the expected code.
+  INFO("animz stderr:\n" << r.err);
+  CHECK_FALSE(contains(r.err, "Sanitizer"));
+  CHECK_FALSE(contains(r.err, "runtime error:"));
+  return r;
+}
+
+const std::string kWalk = std::string(ANIMZ_SOURCE_DIR) + "/assets/procedural_walk.bvh";
+const std::string kCmu = animz::test::kBvhDir + "/01_01.bvh";
+
+// The whole chain on one source clip.
+void round_trip(const std::string& source, const std::string& tag) {
+  Scratch s("round_trip_" + tag);
+  const std::string file = s / (tag + ".animz");
+  Run r = run_animz(s, {"compress", source, "-o", file});
+  INFO("animz stdout:\n" << r.out << "\nstderr:\n" << r.err);
+  REQUIRE(r.code == 0);
+  CHECK(contains(r.out, "max error (cm)"));
+  REQUIRE(fs::exists(file));
+
+  r = run_animz(s, {"info", file});
+  CHECK(r.code == 0);
+  const animz::Import imported = animz::import_file(source);
+  const animz::Clip& raw = imported.clips.at(0);
+  CHECK(contains(r.out, std::to_string(raw.joint_count()) + " (skeleton embedded)"));
+  CHECK(contains(r.out, std::to_string(raw.frame_count) + " at"));
+  CHECK(contains(r.out, "bit rates"));
+  CHECK(contains(r.out, raw.skeleton.names[0]));
+
+  r = run_animz(s, {"verify", source, file});
+  CHECK(r.code == 0);
+  CHECK(contains(r.out, "bound held"));
+  CHECK(contains(r.out, "100.000%"));
+
+  // Each decoded export reads back as the decoded clip itself: verifying the file against it is exact to
+  // float rounding, far under a 1 micrometre bound.
+  for (const char* ext : {".acl.sjson", ".gltf", ".glb"}) {
+    CAPTURE(ext);
+    const std::string decoded = s / (tag + "_decoded" + ext);
+    r = run_animz(s, {"decompress", file, "-o", decoded});
+    INFO("animz stdout:\n" << r.out << "\nstderr:\n" << r.err);
+    REQUIRE(r.code == 0);
+    const animz::Import back = animz::import_file(decoded);
+    REQUIRE(back.clips.size() == 1);
+    CHECK(back.clips[0].frame_count == raw.frame_count);
+    CHECK(back.clips[0].joint_count() == raw.joint_count());
+    CHECK(back.clips[0].skeleton.names == raw.skeleton.names);
+    r = run_animz(s, {"verify", decoded, file, "--threshold", "0.001"});
+    CHECK(r.code == 0);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("round trip on CMU 01_01 (BVH)") {
+  animz::test::require_file(kCmu);
+  round_trip(kCmu, "cmu");
+}
+
+TEST_CASE("round trip on the procedural walk") {
+  if (!fs::exists(kWalk)) {
+    std::cout << "animz-skip: " << kWalk << " is absent" << std::endl;
+    return;
+  }
+  round_trip(kWalk, "walk");
+}
+
+TEST_CASE("a multi-clip glTF goes to a folder, one file per clip, and verify picks a clip by name") {
+  animz::test::require_file(animz::test::kKnight);
+  Scratch s("gltf");
+  const std::string out = s / "knight";
+  Run r = run_animz(s, {"compress", animz::test::kKnight, "-o", out, "-j", "2"});
+  INFO("animz stdout:\n" << r.out << "\nstderr:\n" << r.err);
+  REQUIRE(r.code == 0);
+  const animz::Import imported = animz::import_file(animz::test::kKnight);
+  REQUIRE(imported.clips.size() > 1);
+  size_t files = 0;
+  for (const auto& e : fs::directory_iterator(out)) {
+    CHECK(e.path().filename().string().rfind("knight_", 0) == 0);
+    CHECK(e.path().extension() == ".animz");
+    ++files;
+  }
+  CHECK(files == imported.clips.size());
+  const animz::Clip& clip = imported.clips[1];
+  std::string name;
+  for (char c : clip.name) name += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' ? c : '_';
+  const std::string file = out + "/knight_" + name + ".animz";
+  REQUIRE(fs::exists(file));
+  r = run_animz(s, {"verify", animz::test::kKnight, file, "--clip", clip.name});
+  CHECK(r.code == 0);
+}
+
+TEST_CASE("wrong arguments: exit 2 and a message") {
+  animz::test::require_file(kCmu);
+  Scratch s("usage");
+  struct Case {
+    std::vector<std::string> args;
+    const char* message;
+  };
+  const std::string out = s / "x.animz";
+  const Case cases[] = {
+      {{"compress"}, "expected at least one IN"},
+      {{"compress", kCmu}, "-o OUT is required"},
+      {{"compress", kCmu, "-o", out, "--threshold", "abc"}, "--threshold expects"},
+      {{"compress", kCmu, "-o", out, "--threshold", "-1"}, "greater than 0"},
+      {{"compress", kCmu, "-o", out, "--rotation-format", "euler"}, "--rotation-format expects"},
+      {{"compress", kCmu, "-o", out, "--frobnicate"}, "unknown option '--frobnicate'"},
+      {{"compress", kCmu, "-o"}, "-o needs a value"},
+      {{"info"}, "expected at least one FILE"},
+      {{"info", out, out}, "expected one FILE"},
+      {{"verify", kCmu}, "expected at least 2"},
+      {{"decompress", out}, "-o OUT is required"},
+      {{"decompress", out, "-o", s / "x.txt"}, "OUT must end in"},
+      {{"nosuchcommand"}, "unknown command"},
+  };
+  for (const Case& c : cases) {
+    std::string line;
+    for (const std::string& a : c.args) line += a + " ";
+    CAPTURE(line);
+    const Run r = run_animz(s, c.args);
+    CHECK(r.code == 2);
+    CHECK(contains(r.err, c.message));
+  }
+  for (const char* cmd : {"compress", "info", "verify", "decompress"}) {
+    const Run r = run_animz(s, {cmd, "--help"});
+    CHECK(r.code == 0);
+    CHECK(contains(r.out, std::string("usage: animz ") + cmd));
+  }
+}
+
+TEST_CASE("bad input files: exit 1 and a message naming the file") {
+  animz::test::require_file(kCmu);
+  Scratch s("bad_files");
+  const std::string good = s / "good.animz";
+  REQUIRE(run_animz(s, {"compress", kCmu, "-o", good}).code == 0);
+  const std::string bytes = read_text(good);
+
+  const std::string truncated = s / "truncated.animz";
+  std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  const std::string header_only = s / "header_only.animz";
+  std::ofstream(header_only, std::ios::binary) << bytes.substr(0, 40);
+  const std::string garbage = s / "garbage.animz";
+  std::ofstream(garbage, std::ios::binary) << "this is not an animz file at all, just some text\n";
+  std::string flipped_bytes = bytes;
+  flipped_bytes[flipped_bytes.size() - 100] = char(flipped_bytes[flipped_bytes.size() - 100] ^ 0x5a);
+  const std::string flipped = s / "flipped.animz";
+  std::ofstream(flipped, std::ios::binary) << flipped_bytes;
+
+  for (const std::string& f : {truncated, header_only, garbage, flipped}) {
+    CAPTURE(f);
+    Run r = run_animz(s, {"info", f});
+    CHECK(r.code == 1);
+    CHECK(contains(r.err, f + ": "));
+    r = run_animz(s, {"decompress", f, "-o", s / "out.acl.sjson"});
+    CHECK(r.code == 1);
+    CHECK(contains(r.err, f + ": "));
+    CHECK(!fs::exists(s / "out.acl.sjson"));
+    r = run_animz(s, {"verify", kCmu, f});
+    CHECK(r.code == 1);
+    CHECK(contains(r.err, f + ": "));
+  }
+  CHECK(contains(run_animz(s, {"info", truncated}).err, "truncated"));
+  CHECK(contains(run_animz(s, {"info", garbage}).err, "not an animz clip"));
+  CHECK(contains(run_animz(s, {"info", flipped}).err, "checksum"));
+
+  // Bad source clips.
+  const std::string bad_bvh = s / "bad.bvh";
+  std::ofstream(bad_bvh) << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n";
+  Run r = run_animz(s, {"compress", bad_bvh, "-o", s / "bad.animz"});
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, bad_bvh));
+  CHECK(!fs::exists(s / "bad.animz"));
+  r = run_animz(s, {"compress", s / "missing.bvh", "-o", s / "missing.animz"});
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, s / "missing.bvh"));
+  r = run_animz(s, {"compress", kCmu, "-o", s / "hi.animz", "--high-accuracy", "NoSuchJoint"});
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, "NoSuchJoint"));
+}
+
+TEST_CASE("compress never leaves a half-written output") {
+  animz::test::require_file(kCmu);
+  Scratch s("atomic");
+  const std::string file = s / "clip.animz";
+  const std::string old_bytes = "an older file that must survive a failed compress\n";
+  std::ofstream(file, std::ios::binary) << old_bytes;
+  auto only_the_old_file = [&] {
+    CHECK(read_text(file) == old_bytes);
+    for (const auto& e : fs::directory_iterator(s.dir)) CHECK(e.path().filename() == "clip.animz");
+  };
+
+  // A write that fails midway (the file size limit, which holds for root too): a clean error, the temporary
+  // file removed, the old file untouched.
+  Run r = run_animz(s, {"compress", kCmu, "-o", file}, "trap '' XFSZ; ulimit -f 16;");
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, file));
+  only_the_old_file();
+
+  // Killed in the middle of the write (SIGXFSZ's default action): the old file is still whole under its name.
+  r = run_animz(s, {"compress", kCmu, "-o", file}, "ulimit -f 16;");
+  CHECK(r.code != 0);
+  CHECK(read_text(file) == old_bytes);
+  for (const auto& e : fs::directory_iterator(s.dir))
+    if (e.path().filename() != "clip.animz") fs::remove(e.path());  // the killed run's temporary file
+
+  // A folder the tool cannot write to (root ignores permissions, so only for other users).
+  if (geteuid() != 0) {
+    fs::permissions(s.dir, fs::perms::owner_read | fs::perms::owner_exec);
+    r = run_animz(s, {"compress", kCmu, "-o", file});
+    fs::permissions(s.dir, fs::perms::owner_all);
+    CHECK(r.code == 1);
+    CHECK(contains(r.err, file));
+    only_the_old_file();
+  }
+
+  // And a successful run replaces it whole.
+  r = run_animz(s, {"compress", kCmu, "-o", file});
+  CHECK(r.code == 0);
+  CHECK(read_text(file).substr(0, 4) == "ANMZ");
+}
+
+TEST_CASE("verify exits 2 when the bound is broken") {
+  animz::test::require_file(kCmu);
+  Scratch s("broken");
+  const std::string file = s / "coarse.animz";
+  Run r = run_animz(s, {"compress", kCmu, "-o", file, "--threshold", "50"});
+  REQUIRE(r.code == 0);
+  r = run_animz(s, {"verify", kCmu, file, "--threshold", "0.1"});
+  CHECK(r.code == 2);
+  CHECK(contains(r.out, "BOUND BROKEN"));
+  r = run_animz(s, {"verify", kCmu, file, "--threshold", "50"});
+  CHECK(r.code == 0);
+}

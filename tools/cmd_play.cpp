@@ -1,0 +1,201 @@
+// animz play: plays an .animz file in real time through animz::streaming, as a game would, and prints the
+// streamer's counters every second: blocks and bytes read, decode time, misses (poses held because a block was
+// late), failures, and resident memory. The poses themselves are computed and discarded.
+#include <animz/streaming/player.h>
+#include <animz/streaming/source.h>
+#include <animz/streaming/streamer.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <span>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli.h"
+
+namespace animz::cli {
+
+namespace {
+
+std::string bytes_text(double b) {
+  char buf[32];
+  if (b >= 1e6)
+    std::snprintf(buf, sizeof buf, "%.2f MB", b / 1e6);
+  else if (b >= 1e3)
+    std::snprintf(buf, sizeof buf, "%.1f KB", b / 1e3);
+  else
+    std::snprintf(buf, sizeof buf, "%.0f B", b);
+  return buf;
+}
+
+}  // namespace
+
+int cmd_play(std::span<const std::string> args) {
+  Parser p("play", "FILE [--stream | --mmap] [--speed S] [--seconds N] [options]",
+           "Plays FILE in real time with animz::streaming and prints the streamer's counters every second: blocks\n"
+           "and bytes read, decode time, request-to-decoded latency, misses (poses held because their block was\n"
+           "late: the player keeps its last good pose and never waits), failures and resident memory.\n"
+           "By default the file is read into memory first; --stream reads blocks with pread on the streamer's I/O\n"
+           "thread, --mmap maps the file. Exits 1 if a block fails (truncated, checksum, read error).");
+  std::vector<std::string> files;
+  bool stream = false, mmap = false, loop = false;
+  float speed = 1.0f;
+  double seconds = 0.0, rate = 60.0, start = 0.0;
+  uint32_t players = 1, ring = 4, threads = 1;
+  p.positional("FILE", "the .animz file", &files, 1);
+  p.flag("--stream", "read blocks with pread on the I/O thread (resident: metadata + rings)", &stream);
+  p.flag("--mmap", "memory-map the file", &mmap);
+  p.number("--speed", "S", "a number", "playback speed, negative plays backwards (default 1)", &speed);
+  p.number("--seconds", "N", "a number of seconds", "how long to play (default: once through the clip)", &seconds,
+           Positive);
+  p.flag("--loop", "wrap around the clip's ends (default: stop at the end)", &loop);
+  p.number("--start", "T", "a time in seconds", "clip time to start at (default 0, or the end when S < 0)", &start,
+           NonNegative);
+  p.number("--players", "P", "a whole number", "players over the same clip, starts spread over it (default 1)",
+           &players, Positive);
+  p.number("--ring", "N", "a whole number", "decoded blocks per player (default 4)", &ring, Positive);
+  p.number("--rate", "HZ", "a rate in Hz", "updates per second (default 60)", &rate, Positive);
+  p.number("--threads", "T", "a whole number", "decode worker threads (default 1)", &threads, Positive);
+  if (auto code = p.parse(args)) return *code;
+  if (files.size() != 1) {
+    std::cerr << "animz play: expected one FILE, got " << files.size() << "\n(see 'animz play --help')\n";
+    return kExitUsage;
+  }
+  if (stream && mmap) {
+    std::cerr << "animz play: --stream and --mmap exclude each other\n(see 'animz play --help')\n";
+    return kExitUsage;
+  }
+  const std::string& path = files[0];
+
+  streaming::StreamError error;
+  std::unique_ptr<streaming::Source> source;
+  Status s = Status::Ok;
+  if (stream)
+    s = streaming::open_streamed_file(path, source, &error);
+  else if (mmap)
+    s = streaming::open_mapped_file(path, source, &error);
+  else {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) {
+      std::cerr << "animz play: " << path << ": cannot open\n";
+      return kExitFailure;
+    }
+    std::vector<std::byte> bytes;
+    std::byte buf[1 << 16];
+    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) bytes.insert(bytes.end(), buf, buf + n);
+    std::fclose(f);
+    source = streaming::memory_source(std::move(bytes));
+  }
+  if (s != Status::Ok) {
+    std::cerr << "animz play: " << error.message << "\n";
+    return kExitFailure;
+  }
+  const std::string kind = source->kind();
+
+  streaming::Streamer streamer;
+  streaming::StreamerOptions options;
+  options.decode_threads = threads;
+  options.memory_budget = uint64_t(4) << 30;
+  if (streamer.start(options, &error) != Status::Ok) {
+    std::cerr << "animz play: " << error.message << "\n";
+    return kExitFailure;
+  }
+  streaming::StreamClip* clip = nullptr;
+  if (streamer.open_clip(std::move(source), clip, &error) != Status::Ok) {
+    std::cerr << "animz play: " << error.message << "\n";
+    return kExitFailure;
+  }
+  const ClipView& v = clip->view();
+  const double duration = double(v.duration());
+  if (seconds <= 0.0) seconds = speed != 0.0f ? std::max(duration / std::fabs(double(speed)), 1.0) : 10.0;
+  if (speed < 0.0f && start == 0.0) start = duration;
+
+  std::vector<std::unique_ptr<streaming::Player>> list;
+  for (uint32_t i = 0; i < players; ++i) {
+    streaming::PlayerOptions po;
+    po.ring_blocks = ring;
+    po.speed = speed;
+    po.looping = loop ? Looping::Wrap : Looping::Clamp;
+    po.update_interval = 1.0 / rate;
+    po.start_time = std::fmod(start + duration * double(i) / double(players), std::max(duration, 1e-9));
+    std::unique_ptr<streaming::Player> pl;
+    if (streamer.create_player(*clip, po, pl, &error) != Status::Ok) {
+      std::cerr << "animz play: " << error.message << "\n";
+      return kExitFailure;
+    }
+    list.push_back(std::move(pl));
+  }
+  std::printf("%s: %u joints, %u frames at %g Hz (%.2f s), %u blocks, %s; source %s; %u player(s), ring %u, "
+              "speed %g, %s, %g Hz updates for %.1f s\n",
+              path.c_str(), v.joint_count(), v.frame_count(), double(v.sample_rate()), duration, v.block_count(),
+              bytes_text(double(v.file_size())).c_str(), kind.c_str(), players, ring, double(speed),
+              loop ? "looping" : "clamped", rate, seconds);
+  std::printf("%6s %10s %8s %10s %10s %12s %8s %8s %11s\n", "wall", "clip t", "blocks", "read", "decode",
+              "latency", "misses", "failed", "resident");
+
+  std::vector<Transform> pose(v.joint_count());
+  using Clock = std::chrono::steady_clock;
+  const auto begin = Clock::now();
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate));
+  auto next = begin, last = begin;
+  double next_report = 1.0;
+  streaming::StreamerCounters prev = streamer.counters();
+  auto report = [&](double wall) {
+    const streaming::StreamerCounters c = streamer.counters();
+    const uint64_t decoded = c.blocks_decoded - prev.blocks_decoded;
+    char latency[48];
+    if (decoded)
+      std::snprintf(latency, sizeof latency, "%.2f ms", double(c.latency_sum_ns - prev.latency_sum_ns) / 1e6 / double(decoded));
+    else
+      std::snprintf(latency, sizeof latency, "-");
+    std::printf("%5.1fs %9.3fs %8llu %10s %8.2fms %12s %8llu %8llu %11s\n", wall, list[0]->time(),
+                (unsigned long long)(c.blocks_read - prev.blocks_read),
+                bytes_text(double(c.bytes_read - prev.bytes_read)).c_str(), double(c.decode_ns - prev.decode_ns) / 1e6,
+                latency, (unsigned long long)(c.misses - prev.misses), (unsigned long long)(c.failures - prev.failures),
+                bytes_text(double(c.resident_bytes)).c_str());
+    std::fflush(stdout);
+    prev = c;
+  };
+  Status worst = Status::Ok;
+  for (;;) {
+    std::this_thread::sleep_until(next);
+    const auto now = Clock::now();
+    const double wall = std::chrono::duration<double>(now - begin).count();
+    const double dt = std::chrono::duration<double>(now - last).count();
+    last = now;
+    for (auto& pl : list) {
+      pl->update(dt);
+      const Status r = pl->sample(pose);
+      if (r != Status::Ok && r != Status::NotReady) worst = r;
+    }
+    if (wall >= next_report) {
+      report(wall);
+      next_report += 1.0;
+    }
+    if (wall >= seconds) break;
+    next += period;
+    if (next < Clock::now()) next = Clock::now();
+  }
+  const streaming::StreamerCounters c = streamer.counters();
+  uint64_t startup = 0;
+  for (auto& pl : list) startup += pl->counters().startup_misses;
+  std::printf("total: %llu blocks read (%s), decode %.2f ms, latency mean %.2f ms max %.2f ms, %llu misses (%llu before "
+              "the first pose), %llu failures, peak resident %s\n",
+              (unsigned long long)c.blocks_read, bytes_text(double(c.bytes_read)).c_str(), double(c.decode_ns) / 1e6,
+              c.blocks_decoded ? double(c.latency_sum_ns) / 1e6 / double(c.blocks_decoded) : 0.0,
+              double(c.latency_max_ns) / 1e6, (unsigned long long)c.misses, (unsigned long long)startup,
+              (unsigned long long)c.failures, bytes_text(double(c.peak_resident_bytes)).c_str());
+  for (auto& pl : list)
+    if (pl->last_error()) {
+      std::cerr << "animz play: " << pl->last_error().message << "\n";
+      break;
+    }
+  list.clear();
+  return worst == Status::Ok && c.failures == 0 ? kExitOk : kExitFailure;
+}
+
+}  // namespace animz::cli

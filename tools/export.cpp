@@ -1,0 +1,188 @@
+#include "export.h"
+
+#include <animz/compression/compress.h>
+#include <animz/compression/import.h>
+#include <animz/runtime/clip_sampler.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <ostream>
+#include <string_view>
+
+namespace animz::cli {
+
+std::unique_ptr<AnimzFile> open_animz(const std::string& path) {
+  auto file = std::make_unique<AnimzFile>();
+  file->path = path;
+  if (std::filesystem::is_directory(path)) throw Error(path + ": is a folder, not an .animz file");
+  file->bytes = read_file(path);
+  if (const Status s = ClipView::open(file->bytes, file->view); s != Status::Ok) throw Error(path + ": " + describe(s));
+  // open() needs only the metadata; the tools read blocks from the same bytes, so the whole file must be here.
+  if (file->view.size() < file->view.file_size())
+    throw Error(path + ": " + describe(Status::Truncated) + " (" + std::to_string(file->view.size()) + " of " +
+                std::to_string(file->view.file_size()) + " bytes)");
+  return file;
+}
+
+Skeleton embedded_skeleton(const ClipView& view) {
+  Skeleton s;
+  for (uint32_t j = 0; j < view.joint_count(); ++j) {
+    s.names.emplace_back(view.joint_name(j));
+    s.parents.push_back(view.parent(j));
+    s.rest.push_back(view.rest(j));
+  }
+  return s;
+}
+
+Clip decode_clip(const AnimzFile& file, const Skeleton& skeleton) {
+  const ClipView& view = file.view;
+  if (skeleton.joint_count() != view.joint_count())
+    throw Error(file.path + ": the skeleton has " + std::to_string(skeleton.joint_count()) + " joints, the clip " +
+                std::to_string(view.joint_count()));
+  ClipSampler sampler;
+  if (const Status s = sampler.init(view, {}, skeleton.rest); s != Status::Ok)
+    throw Error(file.path + ": " + describe(s));
+  Clip clip;
+  clip.name = file_stem(file.path);
+  clip.skeleton = skeleton;
+  clip.sample_rate = view.sample_rate();
+  clip.frame_count = view.frame_count();
+  clip.samples.resize(size_t(clip.frame_count) * view.joint_count());
+  clip.joint_error.assign(view.joint_count(), JointError{});
+  for (uint32_t f = 0; f < clip.frame_count; ++f) {
+    // Nearest rounding lands exactly on frame f: no blend with a neighbour from float time error.
+    const std::span<Transform> pose(clip.samples.data() + size_t(f) * view.joint_count(), view.joint_count());
+    if (const Status s = sampler.sample(double(f) / view.sample_rate(), Looping::Clamp, Rounding::Nearest, pose);
+        s != Status::Ok)
+      throw Error(file.path + ": frame " + std::to_string(f) + ": " + describe(s));
+  }
+  return clip;
+}
+
+Skeleton skeleton_from_source(const std::string& source, uint32_t joint_count) {
+  Import imported;
+  try {
+    imported = import_file(source);
+  } catch (const Error& e) {
+    throw Error(naming(source, e.what()));
+  }
+  for (const Clip& c : imported.clips)
+    if (c.joint_count() == joint_count) return c.skeleton;
+  throw Error(source + ": no clip with " + std::to_string(joint_count) + " joints to take the skeleton from");
+}
+
+void ErrorOptions::add_to(Parser& p) {
+  p.number("--threshold", "MM", "a length in mm", "error bound in millimetres (default 0.1)", &threshold_mm, Positive);
+  p.number("--shell", "CM", "a length in cm",
+           "shell distance in cm, high-accuracy joints aside (default 3, or the sjson's vertex_distance)", &shell_cm,
+           Positive);
+  p.list("--high-accuracy", "NAMES", "comma-separated joints held to a 1 m shell (props, cameras)", &high_accuracy);
+}
+
+void ErrorOptions::apply(Clip& clip) const {
+  std::vector<bool> high(clip.joint_count(), false);
+  for (const std::string& name : high_accuracy) {
+    const int32_t j = clip.skeleton.find(name);
+    if (j < 0) throw Error("high-accuracy joint '" + name + "' is not in the skeleton of clip '" + clip.name + "'");
+    high[size_t(j)] = true;
+  }
+  clip.joint_error.resize(clip.joint_count());
+  for (uint32_t j = 0; j < clip.joint_count(); ++j) {
+    JointError& e = clip.joint_error[j];
+    if (threshold_mm > 0.0f) e.threshold = threshold_mm * 0.001f;
+    if (high[j])
+      e.shell_distance = kHighAccuracyShellDistance;
+    else if (shell_cm > 0.0f)
+      e.shell_distance = shell_cm * 0.01f;
+  }
+}
+
+int usage_error(const std::string& command, const std::string& message) {
+  std::cerr << "animz " << command << ": " << message << "\n(see 'animz " << command << " --help')\n";
+  return kExitUsage;
+}
+
+std::string naming(const std::string& path, const std::string& message) {
+  return message.find(path) != std::string::npos ? message : path + ": " + message;
+}
+
+bool ends_with_ci(const std::string& s, const std::string& suffix) {
+  if (s.size() < suffix.size()) return false;
+  return std::equal(suffix.begin(), suffix.end(), s.end() - std::ptrdiff_t(suffix.size()), [](char a, char b) {
+    auto lower = [](char c) { return c >= 'A' && c <= 'Z' ? char(c - 'A' + 'a') : c; };
+    return lower(a) == lower(b);
+  });
+}
+
+std::string file_stem(const std::string& path) {
+  std::string name = std::filesystem::path(path).filename().string();
+  if (ends_with_ci(name, ".acl.sjson")) return name.substr(0, name.size() - 10);
+  const size_t dot = name.rfind('.');
+  return dot == std::string::npos || dot == 0 ? name : name.substr(0, dot);
+}
+
+std::string sanitize(const std::string& name) {
+  std::string out;
+  for (char c : name) {
+    const bool ok =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '-' || c == '_';
+    out.push_back(ok ? c : '_');
+  }
+  if (out.empty() || out[0] == '.') out.insert(out.begin(), '_');
+  return out;
+}
+
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string grouped(uint64_t v) {
+  std::string digits = std::to_string(v), out;
+  for (size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out.push_back(',');
+    out.push_back(digits[i]);
+  }
+  return out;
+}
+
+Table::Table(std::vector<std::string> headers) {
+  for (std::string& h : headers) {
+    const bool left = !h.empty() && h[0] == '<';
+    left_.push_back(left);
+    headers_.push_back(left ? h.substr(1) : std::move(h));
+  }
+}
+
+void Table::add(std::vector<std::string> row) {
+  row.resize(headers_.size());
+  rows_.push_back(std::move(row));
+}
+
+void Table::rule() { rows_.emplace_back(); }
+
+void Table::print(std::ostream& out) const {
+  std::vector<size_t> w(headers_.size());
+  for (size_t c = 0; c < headers_.size(); ++c) w[c] = headers_[c].size();
+  for (const auto& r : rows_)
+    for (size_t c = 0; c < r.size(); ++c) w[c] = std::max(w[c], r[c].size());
+  auto line = [&](const std::vector<std::string>& r) {
+    std::string s;
+    for (size_t c = 0; c < headers_.size(); ++c) {
+      const std::string pad(w[c] - r[c].size(), ' ');
+      s += left_[c] ? r[c] + pad : pad + r[c];
+      if (c + 1 < headers_.size()) s += "  ";
+    }
+    while (!s.empty() && s.back() == ' ') s.pop_back();
+    out << s << "\n";
+  };
+  std::vector<std::string> dashes(headers_.size());
+  for (size_t c = 0; c < headers_.size(); ++c) dashes[c] = std::string(w[c], '-');
+  line(headers_);
+  line(dashes);
+  for (const auto& r : rows_) line(r.empty() ? dashes : r);
+}
+
+}  // namespace animz::cli

@@ -1,0 +1,84 @@
+// animz command line: what compress, info, verify and decompress share: opening .animz files, decoding them
+// back into clips (for export and for error checks), the error-bound options, output names and text tables.
+#pragma once
+
+#include <animz/compression/clip.h>
+#include <animz/runtime/clip_view.h>
+
+#include <cstddef>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli.h"
+
+namespace animz::cli {
+
+// A whole .animz file in memory with its validated view. Held by pointer: the view points into bytes.
+struct AnimzFile {
+  std::string path;
+  std::vector<std::byte> bytes;
+  ClipView view;
+};
+
+// Reads and validates path (header, sections, checksum, and that every block is in the file). Throws Error
+// "path: <what is wrong>".
+std::unique_ptr<AnimzFile> open_animz(const std::string& path);
+
+// The skeleton embedded in the file (kFlagSkeleton); the file must have one.
+Skeleton embedded_skeleton(const ClipView& view);
+
+// Every frame of the file decoded (block checksums verified) into a Clip with the given skeleton, whose rest
+// pose fills the sub-tracks the file leaves at rest. joint_error is the default (3 cm shell, 0.1 mm).
+// Throws Error naming the file and frame on a decoding failure.
+Clip decode_clip(const AnimzFile& file, const Skeleton& skeleton);
+
+// The skeleton of the first clip of SOURCE that has joint_count joints; throws Error naming SOURCE if none.
+Skeleton skeleton_from_source(const std::string& source, uint32_t joint_count);
+
+// --threshold, --shell and --high-accuracy, shared by compress and verify. A threshold or shell left at 0
+// keeps what the importer chose (0.1 mm, 3 cm, an ACL clip's own vertex_distance).
+struct ErrorOptions {
+  float threshold_mm = 0.0f;
+  float shell_cm = 0.0f;
+  std::vector<std::string> high_accuracy;
+
+  void add_to(Parser& p);
+  // Overrides clip.joint_error; high-accuracy joints keep their 1 m shell. Throws Error for an unknown joint.
+  void apply(Clip& clip) const;
+};
+
+// Prints "animz CMD: message" and the --help hint like Parser does, and returns the usage exit code (2).
+int usage_error(const std::string& command, const std::string& message);
+
+// message, prefixed with "path: " unless it already names the path (importer errors do).
+std::string naming(const std::string& path, const std::string& message);
+
+// File name without folder and extension; ".acl.sjson" counts as one extension.
+std::string file_stem(const std::string& path);
+// Only letters, digits, '.', '-' and '_' (others become '_'), never empty or hidden: safe as a file name.
+std::string sanitize(const std::string& name);
+bool ends_with_ci(const std::string& s, const std::string& suffix);
+
+std::string fixed(double v, int decimals);
+// 1234567 -> "1,234,567".
+std::string grouped(uint64_t v);
+
+// A text table: left-aligned text columns, right-aligned numeric ones, a dashed rule under the header.
+class Table {
+ public:
+  // A header starting with '<' marks a left-aligned column (the '<' is not printed).
+  explicit Table(std::vector<std::string> headers);
+  void add(std::vector<std::string> row);
+  void rule();  // a dashed line before the next row (e.g. above totals)
+  void print(std::ostream& out) const;
+  bool empty() const { return rows_.empty(); }
+
+ private:
+  std::vector<std::string> headers_;
+  std::vector<bool> left_;
+  std::vector<std::vector<std::string>> rows_;  // an empty row is a rule
+};
+
+}  // namespace animz::cli
