@@ -14,7 +14,7 @@ source scripts/setup.sh
 BUILD_DIR=${ANIMZ_BUILD_DIR:-build}
 ANIMZ=$BUILD_DIR/tools/animz
 SHARED=../shared
-STEPS=(setup build import compress)
+STEPS=(setup build import compress render)
 OUT_DIR=$BUILD_DIR/out
 
 BVH_DIR=/usr/share/assimp/models/BVH
@@ -211,6 +211,16 @@ END
 }
 
 selected=("$@")
+# One frame of the knight's walk, compressed at the default bound, rendered headless through OSMesa with the
+# error overlay and the panel: the picture docs/images/knight.png shows.
+step_render() {
+  local view="$BUILD_DIR/sample_viewer/animz-view" out="$BUILD_DIR/out/render"
+  [[ -x "$view" ]] || animz_die "$view is not built: run ./run.sh build"
+  rm -rf "$out"
+  "$view" "$CGE_DIR/animations/play_animation/data/gltf_knight/knight.gltf" --clip Walk --compress --bones --ui --headless --size 960x600 --frames 10:11 --out "$out"
+  animz_say "rendered $out/frame_0010.png ($(stat -c %s "$out/frame_0010.png") bytes) and $out/frames.json"
+}
+
 [[ ${#selected[@]} -gt 0 ]] || selected=("${STEPS[@]}")
 for step in "${selected[@]}"; do
   declare -F "step_$step" >/dev/null || animz_die "unknown step '$step' (steps: ${STEPS[*]})"

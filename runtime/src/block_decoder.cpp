@@ -192,7 +192,7 @@ Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint
 Status Decoder::block_rates(uint32_t b, std::span<const std::byte> bytes, std::span<uint8_t> rates) {
   if (rates.size() != tracks_.size()) return Status::BadArgument;
   if (Status s = parse(b, bytes); s != Status::Ok) return s;
-  std::memcpy(rates.data(), rate_.data(), rates.size());
+  if (!rates.empty()) std::memcpy(rates.data(), rate_.data(), rates.size());  // no animated track: both are null
   return Status::Ok;
 }
 

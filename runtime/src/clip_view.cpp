@@ -130,6 +130,7 @@ Status ClipView::open(std::span<const std::byte> bytes, ClipView& out) {
       if (s > v.metadata_size_) return Status::Corrupt;
     }
     v.skeleton_offset_ = skeleton_offset;
+    v.skeleton_end_ = uint32_t(s);
   } else if (skeleton_offset != 0) {
     return Status::Corrupt;
   }
@@ -228,7 +229,7 @@ ClipView::SectionSizes ClipView::section_sizes() const {
   const uint32_t index_end = block_index_offset_ + block_count_ * 8 + 4;
   return {kHeaderSize, const_index_offset_ - kinds_offset_, ranges_offset_ - const_index_offset_,
           block_index_offset_ - ranges_offset_, index_end - block_index_offset_,
-          has_skeleton() ? metadata_size_ - skeleton_offset_ : 0};
+          has_skeleton() ? io::align4(skeleton_end_) - skeleton_offset_ : 0};  // with its 4-byte padding, not page padding
 }
 
 uint64_t skeleton_hash(std::span<const std::string_view> names, std::span<const int32_t> parents,

@@ -103,7 +103,8 @@ class ClipView {
   float sample_rate_ = 0.0f;
   uint64_t file_size_ = 0, skeleton_hash_ = 0;
   uint32_t kinds_offset_ = 0, const_index_offset_ = 0, constants_offset_ = 0, ranges_offset_ = 0;
-  uint32_t block_index_offset_ = 0, skeleton_offset_ = 0, names_offset_ = 0, const_rotation_count_ = 0;
+  uint32_t block_index_offset_ = 0, skeleton_offset_ = 0, names_offset_ = 0, skeleton_end_ = 0;
+  uint32_t const_rotation_count_ = 0;
 };
 
 // FNV-1a 64 over the joint names, parents and rest pose: identifies the skeleton a clip was compressed for, so
