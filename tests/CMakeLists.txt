@@ -20,7 +20,38 @@ endfunction()
 
 animz_test(clip_test clip_test.cpp LIBS animz::compression)
 animz_test(error_test error_test.cpp LIBS animz::compression)
+animz_test(import_test import_test.cpp LIBS animz::compression)
 animz_test(assets_test assets_test.cpp LIBS animz::compression animz_assets)
+animz_test(cli_args_test cli_args_test.cpp)
+target_include_directories(cli_args_test PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+animz_test(compression_test compression_test.cpp LIBS animz::compression)
+animz_test(runtime_test runtime_test.cpp LIBS animz::compression)
+animz_test(streaming_test streaming_test.cpp LIBS animz::streaming animz::compression)
+# The animz command-line tool, run as a subprocess.
+animz_test(cli_test cli_test.cpp LIBS animz::compression)
+target_compile_definitions(cli_test PRIVATE ANIMZ_CLI="$<TARGET_FILE:animz>")
+add_dependencies(cli_test animz)
+animz_test(regression_test regression_test.cpp LIBS animz::runtime)
+target_include_directories(regression_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Writes the fuzz seed corpus (tests/fuzz/corpus/) from the project's own data: see docs/fuzzing.md.
+add_executable(animz_fuzz_seeds fuzz/make_seeds.cpp)
+target_link_libraries(animz_fuzz_seeds PRIVATE animz::compression animz_warnings)
+target_compile_definitions(animz_fuzz_seeds PRIVATE ANIMZ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(ANIMZ_SANITIZE)
+  # The biggest clips are cut to their first frames in the (several times slower) sanitizer build.
+  target_compile_definitions(compression_test PRIVATE ANIMZ_TEST_SANITIZED=1)
+  target_compile_definitions(runtime_test PRIVATE ANIMZ_TEST_SANITIZED=1)
+endif()
+
+# The sample viewer, run as a subprocess: headless through OSMesa, the window build under xvfb-run (required).
+if(TARGET animz-view)
+  find_program(ANIMZ_XVFB_RUN xvfb-run)
+  animz_test(viewer_test viewer_test.cpp LIBS animz::compression PkgConfig::ANIMZ_STB)
+  target_compile_definitions(viewer_test PRIVATE ANIMZ_VIEW_EXE="$<TARGET_FILE:animz-view>"
+    ANIMZ_XVFB_RUN="$<$<BOOL:${ANIMZ_XVFB_RUN}>:${ANIMZ_XVFB_RUN}>"
+    ANIMZ_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference_images")
+  add_dependencies(viewer_test animz-view)
+endif()
 
 # Installs this build into a scratch prefix and builds and runs tests/consumer against it, as an engine would
 # use animz through find_package. A sanitized build's libraries need the sanitizer runtime in the consumer too.
@@ -33,3 +64,22 @@ add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND}
   -DCONFIG=$<CONFIG> -DCXX_COMPILER=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${ANIMZ_CONSUMER_FLAGS}"
   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+
+# libFuzzer target over ClipView::open, every decoder path and ClipSampler (docs/fuzzing.md). Clang only; the
+# runtime's sources are compiled into it with coverage instrumentation and ASan + UBSan.
+option(ANIMZ_FUZZ "Build the libFuzzer target fuzz_clip_view (needs clang)" OFF)
+if(ANIMZ_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ANIMZ_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  get_target_property(ANIMZ_RUNTIME_SOURCES animz_runtime SOURCES)
+  get_target_property(ANIMZ_RUNTIME_DIR animz_runtime SOURCE_DIR)
+  list(TRANSFORM ANIMZ_RUNTIME_SOURCES PREPEND "${ANIMZ_RUNTIME_DIR}/")
+  add_executable(fuzz_clip_view fuzz/fuzz_clip_view.cpp ${ANIMZ_RUNTIME_SOURCES})
+  target_include_directories(fuzz_clip_view PRIVATE ${ANIMZ_RUNTIME_DIR}/include)
+  target_compile_features(fuzz_clip_view PRIVATE cxx_std_20)
+  target_compile_options(fuzz_clip_view PRIVATE -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  target_link_options(fuzz_clip_view PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_clip_view PRIVATE animz_warnings)
+endif()

@@ -1,0 +1,13 @@
+// Links the installed streaming library (and, through it, the threads library) and calls into it.
+#include <animz/streaming/source.h>
+
+#include <cstdio>
+#include <memory>
+
+int main() {
+  std::unique_ptr<animz::streaming::Source> source;
+  const animz::Status status = animz::streaming::open_mapped_file("/nonexistent/animz-consumer.animz", source);
+  if (status == animz::Status::Ok) return 1;
+  std::printf("streaming_consumer: ok (missing file refused: %s)\n", animz::describe(status));
+  return 0;
+}

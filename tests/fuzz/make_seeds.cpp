@@ -1,0 +1,84 @@
+// Writes the fuzz seed corpus: small real compressed clips made by the project's own code, from the committed
+// procedural walk (assets/procedural_walk.bvh) and the CMU capture 01_01.bvh (Debian assimp-testmodels).
+//   animz_fuzz_seeds OUT_DIR      (docs/fuzzing.md; the committed seeds are in tests/fuzz/corpus/)
+#include <animz/compression/compress.h>
+#include <animz/compression/import.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+using namespace animz;
+
+namespace {
+
+Clip frames(const Clip& c, uint32_t first, uint32_t count) {
+  Clip out = c;
+  out.frame_count = count;
+  out.samples.assign(c.samples.begin() + ptrdiff_t(size_t(first) * c.joint_count()),
+                     c.samples.begin() + ptrdiff_t(size_t(first + count) * c.joint_count()));
+  return out;
+}
+
+Clip first_joints(const Clip& c, uint32_t joints) {
+  Clip out = c;
+  out.skeleton.names.resize(joints);
+  out.skeleton.parents.resize(joints);
+  out.skeleton.rest.resize(joints);
+  out.joint_error.resize(joints);
+  out.samples.clear();
+  for (uint32_t f = 0; f < c.frame_count; ++f)
+    for (uint32_t j = 0; j < joints; ++j) out.samples.push_back(c.at(f, j));
+  return out;
+}
+
+Clip with_threshold(Clip c, float threshold) {
+  for (JointError& e : c.joint_error) e.threshold = threshold;
+  return c;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: animz_fuzz_seeds OUT_DIR\n");
+    return 2;
+  }
+  try {
+    const std::filesystem::path out = argv[1];
+    std::filesystem::create_directories(out);
+    ImportOptions cm;
+    cm.bvh_unit = 0.01f;  // the procedural walk is in centimetres
+    const Clip walk = import_bvh(std::string(ANIMZ_SOURCE_DIR) + "/assets/procedural_walk.bvh", cm).clips.at(0);
+    const Clip cmu = import_bvh("/usr/share/assimp/models/BVH/01_01.bvh").clips.at(0);
+    CompressSettings def, dropw, bare, aligned;
+    def.threads = dropw.threads = bare.threads = aligned.threads = 1;
+    dropw.rotation_format = RotationFormat::DropW;
+    bare.embed_skeleton = false;
+    aligned.page_aligned = true;
+    const struct {
+      const char* name;
+      Clip clip;
+      CompressSettings settings;
+    } seeds[] = {
+        {"walk_1f", frames(walk, 0, 1), def},
+        {"walk_17f", frames(walk, 0, 17), def},
+        {"walk_33f_dropw", frames(walk, 10, 33), dropw},
+        {"walk_20f_noskeleton", frames(walk, 5, 20), bare},
+        {"walk_16f_aligned", first_joints(frames(walk, 0, 16), 4), aligned},
+        {"walk_24f_1cm", with_threshold(frames(walk, 30, 24), 0.01f), def},
+        {"cmu_5j_20f_fine", with_threshold(first_joints(frames(cmu, 100, 20), 5), 1e-6f), def},
+        {"cmu_1j_40f", first_joints(frames(cmu, 0, 40), 1), def},
+    };
+    for (const auto& s : seeds) {
+      const std::vector<std::byte> bytes = compress(s.clip, s.settings);
+      const std::string path = (out / (std::string(s.name) + ".animz")).string();
+      write_file_atomic(path, bytes);
+      std::printf("%s: %zu bytes\n", path.c_str(), bytes.size());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "animz_fuzz_seeds: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,777 @@
+// The runtime (clip_view.h, block_decoder.h, sampler.h, clip_sampler.h) through the public API: bit-exact
+// decoding on every instruction set and on the random-access path, interpolation and looping edge cases,
+// checksums, bad input, and no allocation after init (this executable replaces the global operator new).
+#include <animz/runtime/checksum.h>
+#include <animz/runtime/clip_sampler.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <new>
+#include <set>
+
+#include "codec_test_util.h"
+
+// ---- Counting allocator: every global allocation of this process goes through here. ----
+namespace {
+std::atomic<uint64_t> g_allocations{0};
+
+void* counted_alloc(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+
+void* counted_aligned_alloc(std::size_t n, std::align_val_t align) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t a = std::max(std::size_t(align), sizeof(void*));
+  if (void* p = std::aligned_alloc(a, (n + a - 1) / a * a)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return counted_alloc(n); }
+void* operator new[](std::size_t n) { return counted_alloc(n); }
+void* operator new(std::size_t n, std::align_val_t a) { return counted_aligned_alloc(n, a); }
+void* operator new[](std::size_t n, std::align_val_t a) { return counted_aligned_alloc(n, a); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  try {
+    return counted_aligned_alloc(n, a);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t& t) noexcept {
+  return operator new(n, a, t);
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+using namespace animz;
+using namespace animz::test;
+
+namespace {
+
+// The instruction sets this CPU runs, scalar first.
+std::vector<Isa> supported_isas() {
+  std::vector<Isa> out{Isa::Scalar};
+  const Isa best = best_isa();
+  if (best == Isa::Sse2 || best == Isa::Avx2) out.push_back(Isa::Sse2);
+  if (best == Isa::Avx2) out.push_back(Isa::Avx2);
+  return out;
+}
+
+bool same_bits(const Transform& a, const Transform& b) { return std::memcmp(&a, &b, sizeof(Transform)) == 0; }
+bool same_bits(std::span<const Transform> a, std::span<const Transform> b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size_bytes()) == 0;
+}
+
+// Components of an animated sub-track that hold values (translation and scale leave w unused).
+uint32_t components(const AnimatedTrack& t) { return t.sub_track == format::kRotation ? 4u : 3u; }
+
+// Whether frames [first, end) of every track of two buffers hold the same bits. Reports the first difference.
+bool same_frames(std::span<const AnimatedTrack> tracks, const BlockBuffer& a, const BlockBuffer& b, uint32_t first,
+                 uint32_t end, std::string* where = nullptr) {
+  for (uint32_t i = 0; i < tracks.size(); ++i)
+    for (uint32_t c = 0; c < components(tracks[i]); ++c)
+      for (uint32_t f = first; f < end; ++f) {
+        const float x = a.track(i)[c * 16 + f], y = b.track(i)[c * 16 + f];
+        if (std::memcmp(&x, &y, 4) != 0) {
+          if (where)
+            *where = "track " + std::to_string(i) + " (joint " + std::to_string(tracks[i].joint) + ", sub-track " +
+                     std::to_string(tracks[i].sub_track) + ") component " + std::to_string(c) + " frame " +
+                     std::to_string(f) + ": " + std::to_string(x) + " vs " + std::to_string(y);
+          return false;
+        }
+      }
+  return true;
+}
+
+// Every block of a clip decoded once with the scalar decoder, and poses built from them with a Sampler: the
+// reference the other paths must match bit for bit.
+struct Reference {
+  std::vector<BlockBuffer> blocks;
+  Sampler sampler;
+  std::vector<AnimatedTrack> tracks;
+
+  explicit Reference(const ClipView& view, std::span<const Transform> rest = {}) {
+    Decoder d;
+    REQUIRE(d.init(view, {true, Isa::Scalar}) == Status::Ok);
+    tracks.assign(d.tracks().begin(), d.tracks().end());
+    blocks.resize(view.block_count());
+    for (uint32_t b = 0; b < view.block_count(); ++b) {
+      blocks[b].reserve(view);
+      REQUIRE(d.decode_block(b, blocks[b]) == Status::Ok);
+    }
+    REQUIRE(sampler.init(view, rest) == Status::Ok);
+  }
+
+  std::vector<Transform> pose(const SamplePoint& p) const {
+    std::vector<Transform> out(sampler.base_pose().size());
+    REQUIRE(sampler.sample(p, blocks[p.frame_a / 16], blocks[p.frame_b / 16], out) == Status::Ok);
+    return out;
+  }
+  std::vector<Transform> frame(uint32_t f) const { return pose({f, f, 0.0f}); }
+};
+
+// Compresses a clip into d and opens it.
+void compress_into(Decoded& d, const Clip& clip, const CompressSettings& settings = {}, CompressStats* stats = nullptr) {
+  d.bytes = compress(clip, settings, stats);
+  open_decoded(d);
+}
+
+// The checks of "decoded poses match bit for bit" on one clip: every ISA against the scalar decoder, every
+// decode_frames window against decode_block, ClipSampler playback against the reference, and the compressor's
+// own measurement against ours.
+void check_bit_exact(const Clip& clip) {
+  CAPTURE(clip.name);
+  Decoded d;
+  CompressStats stats;
+  compress_into(d, clip, {}, &stats);
+  const ClipView& view = d.view;
+  const Reference ref(view);
+  std::vector<std::string> bad;
+  std::string where;
+
+  for (Isa isa : supported_isas()) {
+    CAPTURE(isa_name(isa));
+    Decoder dec;
+    REQUIRE(dec.init(view, {true, isa}) == Status::Ok);
+    CHECK(dec.isa() == isa);
+    BlockBuffer buf;
+    buf.reserve(view);
+    for (uint32_t b = 0; b < view.block_count(); ++b) {
+      REQUIRE(dec.decode_block(b, buf) == Status::Ok);
+      CHECK(buf.block() == b);
+      CHECK(buf.valid_frames() == (1u << view.block_frames(b)) - 1u);
+      if (!same_frames(ref.tracks, ref.blocks[b], buf, 0, view.block_frames(b), &where))
+        bad.push_back(std::string(isa_name(isa)) + " block " + std::to_string(b) + ": " + where);
+    }
+  }
+
+  // decode_frames: every single frame and every pair of neighbouring frames, into a buffer holding another block.
+  Decoder dec;
+  REQUIRE(dec.init(view) == Status::Ok);
+  BlockBuffer buf;
+  buf.reserve(view);
+  for (uint32_t b = 0; b < view.block_count(); ++b) {
+    const uint32_t n = view.block_frames(b);
+    for (uint32_t count : {1u, 2u})
+      for (uint32_t f = 0; f + count <= n; ++f) {
+        buf.clear();
+        if (view.block_count() > 1) REQUIRE(dec.decode_block(b == 0 ? 1 : 0, buf) == Status::Ok);
+        REQUIRE(dec.decode_frames(b, view.block_bytes(b), f, count, buf) == Status::Ok);
+        const uint32_t mask = ((1u << count) - 1u) << f;
+        if (buf.block() != b || buf.valid_frames() != mask)
+          bad.push_back("decode_frames marks the wrong frames valid, block " + std::to_string(b));
+        if (!same_frames(ref.tracks, ref.blocks[b], buf, f, f + count, &where))
+          bad.push_back("decode_frames block " + std::to_string(b) + " frame " + std::to_string(f) + ": " + where);
+      }
+  }
+
+  // ClipSampler playback (and seek) equals the reference at every frame and midpoint.
+  std::vector<Transform> pose(view.joint_count()), sought(view.joint_count());
+  for (uint32_t step = 0; step < 2 * view.frame_count(); ++step) {
+    const double t = step * 0.5 / view.sample_rate();
+    for (Looping looping : {Looping::Clamp, Looping::Wrap}) {
+      const SamplePoint p = locate(view.frame_count(), view.sample_rate(), t, looping);
+      REQUIRE(d.sampler.sample(t, looping, Rounding::None, pose) == Status::Ok);
+      REQUIRE(d.sampler.seek(t, looping, Rounding::None, sought) == Status::Ok);
+      const std::vector<Transform> expect = ref.pose(p);
+      if (!same_bits(pose, expect)) bad.push_back("sample at " + std::to_string(t));
+      if (!same_bits(sought, expect)) bad.push_back("seek at " + std::to_string(t));
+    }
+  }
+  INFO(bad.size() << " differences, first: " << (bad.empty() ? "" : bad.front()));
+  CHECK(bad.empty());
+
+  // The compressor measured the same decode (it verifies through ClipSampler): its maximum is ours.
+  const ErrorReport r = measure(clip, d);
+  CHECK(r.bound_held);
+  CHECK(stats.max_error == doctest::Approx(r.max).epsilon(1e-12).scale(1e-15));
+}
+
+void check_bit_exact_file(const std::string& path) {
+  for (const Clip& clip : clips_of(path)) check_bit_exact(cut_when_sanitized(clip, 200));
+}
+
+// A small real clip whose last block is short: 40 frames (16 + 16 + 8) by default.
+Clip short_clip(uint32_t count = 40) { return frames(clip_of(kBvh0101), 600, count); }
+
+}  // namespace
+
+TEST_CASE("the counting allocator counts") {
+  const uint64_t before = g_allocations.load();
+  void* p = ::operator new(24);
+  ::operator delete(p);
+  std::vector<int> v(100);
+  CHECK(g_allocations.load() >= before + 2);
+  CHECK(v.size() == 100);
+}
+
+TEST_CASE("bit-exact decoding on every ISA and path: 01_01.bvh") { check_bit_exact_file(kBvh0101); }
+TEST_CASE("bit-exact decoding on every ISA and path: 01_03.bvh") { check_bit_exact_file(kBvh0103); }
+TEST_CASE("bit-exact decoding on every ISA and path: Boxing_Toes.bvh") { check_bit_exact_file(kBoxing); }
+TEST_CASE("bit-exact decoding on every ISA and path: knight.gltf") {
+  CHECK(clips_of(kKnight).size() == 5);
+  check_bit_exact_file(kKnight);
+}
+TEST_CASE("bit-exact decoding on every ISA and path: ../shared ACL clips") {
+  ANIMZ_REQUIRE_SHARED();
+  const std::vector<std::string> files = shared_acl_files();
+  CHECK(!files.empty());
+  for (const std::string& f : files) check_bit_exact_file(f);
+}
+
+TEST_CASE("bit-exact decoding: DropW, page-aligned and extreme-threshold files") {
+  const Clip base = frames(clip_of(kBoxing), 1000, kSanitized ? 64 : 300);
+  CompressSettings w;
+  w.rotation_format = RotationFormat::DropW;
+  CompressSettings aligned;
+  aligned.page_aligned = true;
+  for (const CompressSettings& s : {w, aligned}) {
+    Decoded d;
+    compress_into(d, base, s);
+    const Reference ref(d.view);
+    for (Isa isa : supported_isas()) {
+      Decoder dec;
+      REQUIRE(dec.init(d.view, {true, isa}) == Status::Ok);
+      BlockBuffer buf;
+      buf.reserve(d.view);
+      for (uint32_t b = 0; b < d.view.block_count(); ++b) {
+        REQUIRE(dec.decode_block(b, buf) == Status::Ok);
+        std::string where;
+        CHECK_MESSAGE(same_frames(ref.tracks, ref.blocks[b], buf, 0, d.view.block_frames(b), &where), where);
+      }
+    }
+  }
+  // At 0.001 mm most tracks need the widest rates, up to raw float32.
+  Clip fine = base;
+  for (JointError& e : fine.joint_error) e.threshold = 1e-6f;
+  check_bit_exact(fine);
+  Clip coarse = base;
+  for (JointError& e : coarse.joint_error) e.threshold = 0.01f;
+  check_bit_exact(coarse);
+}
+
+TEST_CASE("locate: clamping, NaN and infinities") {
+  // 10 frames at 8 Hz: frame times are exact binary fractions; duration 9/8 s.
+  auto at = [](double t, Looping l = Looping::Clamp, Rounding r = Rounding::None) { return locate(10, 8.0f, t, l, r); };
+  auto is = [](const SamplePoint& p, uint32_t a, uint32_t b, float alpha) {
+    return p.frame_a == a && p.frame_b == b && p.alpha == alpha;
+  };
+  CHECK(is(at(0.0), 0, 0, 0.0f));
+  CHECK(is(at(-1.0), 0, 0, 0.0f));
+  CHECK(is(at(2.5 / 8), 2, 3, 0.5f));
+  CHECK(is(at(2.25 / 8), 2, 3, 0.25f));
+  CHECK(is(at(9.0 / 8), 9, 9, 0.0f));  // exactly the duration: the last frame
+  CHECK(is(at(8.75 / 8), 8, 9, 0.75f));
+  CHECK(is(at(100.0), 9, 9, 0.0f));
+  CHECK(is(at(std::numeric_limits<double>::quiet_NaN()), 0, 0, 0.0f));
+  CHECK(is(at(std::numeric_limits<double>::infinity()), 9, 9, 0.0f));
+  CHECK(is(at(-std::numeric_limits<double>::infinity()), 0, 0, 0.0f));
+  CHECK(is(at(std::numeric_limits<double>::max()), 9, 9, 0.0f));
+  // Degenerate clips.
+  CHECK(is(locate(1, 30.0f, 5.0, Looping::Clamp), 0, 0, 0.0f));
+  CHECK(is(locate(1, 30.0f, -5.0, Looping::Clamp), 0, 0, 0.0f));
+  CHECK(locate(1, 30.0f, 0.51 / 30, Looping::Wrap).frame_a == 0);
+  CHECK(locate(1, 30.0f, 0.51 / 30, Looping::Wrap).frame_b == 0);
+  CHECK(is(locate(0, 30.0f, 1.0, Looping::Clamp), 0, 0, 0.0f));
+  CHECK(is(locate(10, 0.0f, 1.0, Looping::Clamp), 0, 0, 0.0f));
+  CHECK(is(locate(10, std::numeric_limits<float>::quiet_NaN(), 1.0, Looping::Wrap), 0, 0, 0.0f));
+}
+
+TEST_CASE("locate: Wrap repeats with period frame_count / sample_rate and blends the last frame into the first") {
+  auto at = [](double t, Rounding r = Rounding::None) { return locate(10, 8.0f, t, Looping::Wrap, r); };
+  auto is = [](const SamplePoint& p, uint32_t a, uint32_t b, float alpha) {
+    return p.frame_a == a && p.frame_b == b && p.alpha == alpha;
+  };
+  CHECK(is(at(9.5 / 8), 9, 0, 0.5f));       // between the last frame and the first
+  CHECK(is(at(9.0 / 8), 9, 9, 0.0f));
+  CHECK(is(at(10.0 / 8), 0, 0, 0.0f));      // one period
+  CHECK(is(at(12.25 / 8), 2, 3, 0.25f));    // a period and 2.25 frames
+  CHECK(is(at(-0.5 / 8), 9, 0, 0.5f));      // before the start: from the end
+  CHECK(is(at(-10.0 / 8), 0, 0, 0.0f));
+  CHECK(is(at(-1e-300), 0, 0, 0.0f));       // fmod rounding up to the period wraps to 0
+  CHECK(is(at(1000.0 * 10 / 8 + 3.5 / 8), 3, 4, 0.5f));
+  CHECK(is(at(std::numeric_limits<double>::quiet_NaN()), 0, 0, 0.0f));
+  CHECK(is(at(std::numeric_limits<double>::infinity()), 0, 0, 0.0f));
+  // Rounding near the end picks the wrapped frame.
+  CHECK(is(at(9.75 / 8, Rounding::Ceil), 0, 0, 0.0f));
+  CHECK(is(at(9.75 / 8, Rounding::Nearest), 0, 0, 0.0f));
+  CHECK(is(at(9.25 / 8, Rounding::Nearest), 9, 9, 0.0f));
+  CHECK(is(at(9.75 / 8, Rounding::Floor), 9, 9, 0.0f));
+}
+
+TEST_CASE("locate: rounding modes") {
+  auto at = [](double frame, Rounding r) { return locate(10, 8.0f, frame / 8, Looping::Clamp, r); };
+  auto is = [](const SamplePoint& p, uint32_t a, uint32_t b, float alpha) {
+    return p.frame_a == a && p.frame_b == b && p.alpha == alpha;
+  };
+  CHECK(is(at(2.25, Rounding::Floor), 2, 2, 0.0f));
+  CHECK(is(at(2.25, Rounding::Ceil), 3, 3, 0.0f));
+  CHECK(is(at(2.25, Rounding::Nearest), 2, 2, 0.0f));
+  CHECK(is(at(2.75, Rounding::Nearest), 3, 3, 0.0f));
+  CHECK(is(at(2.5, Rounding::Nearest), 3, 3, 0.0f));  // halfway rounds up
+  CHECK(is(at(2.75, Rounding::Floor), 2, 2, 0.0f));
+  // Exactly on a frame every mode gives that frame.
+  for (Rounding r : {Rounding::None, Rounding::Floor, Rounding::Ceil, Rounding::Nearest}) {
+    CHECK(is(at(4.0, r), 4, 4, 0.0f));
+    CHECK(is(at(9.0, r), 9, 9, 0.0f));
+    CHECK(is(at(0.0, r), 0, 0, 0.0f));
+  }
+  CHECK(is(at(8.5, Rounding::Ceil), 9, 9, 0.0f));
+}
+
+TEST_CASE("ClipSampler: times before, at and beyond the clip, NaN, and a short last block") {
+  for (uint32_t count : {17u, 40u}) {
+    CAPTURE(count);
+    Decoded d;
+    compress_into(d, short_clip(count));
+    const Reference ref(d.view);
+    const ClipView& v = d.view;
+    const uint32_t last = v.frame_count() - 1;
+    REQUIRE(v.block_frames(v.block_count() - 1) == (count == 17 ? 1u : 8u));
+    std::vector<Transform> pose(v.joint_count());
+    auto sample = [&](double t, Looping l, Rounding r = Rounding::None) {
+      REQUIRE(d.sampler.sample(t, l, r, pose) == Status::Ok);
+      return pose;
+    };
+    const double nan = std::numeric_limits<double>::quiet_NaN(), rate = v.sample_rate();
+    CHECK(same_bits(sample(-1.0, Looping::Clamp), ref.frame(0)));
+    CHECK(same_bits(sample(0.0, Looping::Clamp), ref.frame(0)));
+    CHECK(same_bits(sample(last / rate, Looping::Clamp), ref.frame(last)));  // the duration, in double
+    {
+      // ClipView::duration() is a float: (frame_count - 1) / rate rounded, so t * rate may land a hair before
+      // the last frame. The pose is then the last frame's to within float rounding.
+      const SamplePoint p = locate(v.frame_count(), v.sample_rate(), double(v.duration()), Looping::Clamp);
+      CHECK(p.frame_b == last);
+      CHECK((p.frame_a == last || p.alpha > 0.9999f));
+      const std::vector<Transform> at_end = sample(double(v.duration()), Looping::Clamp), expect = ref.frame(last);
+      for (uint32_t j = 0; j < v.joint_count(); ++j) {
+        CHECK(at_end[j].translation.x == doctest::Approx(expect[j].translation.x).epsilon(1e-5).scale(1.0));
+        CHECK(at_end[j].rotation.w == doctest::Approx(expect[j].rotation.w).epsilon(1e-5).scale(1.0));
+      }
+    }
+    CHECK(same_bits(sample(v.duration() + 10.0, Looping::Clamp), ref.frame(last)));
+    CHECK(same_bits(sample(1e30, Looping::Clamp), ref.frame(last)));
+    CHECK(same_bits(sample(nan, Looping::Clamp), ref.frame(0)));
+    CHECK(same_bits(sample(nan, Looping::Wrap), ref.frame(0)));
+    // Across the short last block's boundary, into the last frame, and (Wrap) from the last frame to frame 0.
+    CHECK(same_bits(sample((last - 0.5) / rate, Looping::Clamp), ref.pose({last - 1, last, 0.5f})));
+    CHECK(same_bits(sample((last + 0.5) / rate, Looping::Wrap), ref.pose({last, 0, 0.5f})));
+    CHECK(same_bits(sample((last + 0.5) / rate, Looping::Clamp), ref.frame(last)));
+    CHECK(same_bits(sample(v.frame_count() / rate, Looping::Wrap), ref.frame(0)));
+    CHECK(same_bits(sample(-0.5 / rate, Looping::Wrap), ref.pose({last, 0, 0.5f})));
+    // The wrapped blend really differs from both ends (the clip moves).
+    CHECK_FALSE(same_bits(sample((last + 0.5) / rate, Looping::Wrap), ref.frame(last)));
+    // Rounding modes through the sampler.
+    CHECK(same_bits(sample(5.25 / rate, Looping::Clamp, Rounding::Floor), ref.frame(5)));
+    CHECK(same_bits(sample(5.25 / rate, Looping::Clamp, Rounding::Ceil), ref.frame(6)));
+    CHECK(same_bits(sample(5.25 / rate, Looping::Clamp, Rounding::Nearest), ref.frame(5)));
+    CHECK(same_bits(sample(5.75 / rate, Looping::Clamp, Rounding::Nearest), ref.frame(6)));
+    CHECK(same_bits(sample((last + 0.75) / rate, Looping::Wrap, Rounding::Ceil), ref.frame(0)));
+    CHECK(same_bits(sample(15.5 / rate, Looping::Clamp, Rounding::Ceil), ref.frame(16)));
+    // Playing backward over block boundaries gives the same poses as forward.
+    for (int step = int(2 * last); step >= 0; --step) {
+      const double t = step * 0.5 / rate;
+      const SamplePoint p = locate(v.frame_count(), v.sample_rate(), t, Looping::Clamp);
+      CHECK(same_bits(sample(t, Looping::Clamp), ref.pose(p)));
+    }
+  }
+}
+
+TEST_CASE("ClipSampler: a jump, then a time between two blocks, keeps frame_a's block while loading frame_b's") {
+  // The sampler keeps two decoded blocks. Here block 0 and block 2 are held when a time between frame 15
+  // (block 0) and frame 16 (block 1) is asked for: loading block 1 must not evict block 0.
+  Decoded d;
+  compress_into(d, short_clip(40));
+  const Reference ref(d.view);
+  const double rate = d.view.sample_rate();
+  std::vector<Transform> pose(d.view.joint_count());
+  REQUIRE(d.sampler.sample(0.0, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  REQUIRE(d.sampler.sample(39.5 / rate, Looping::Wrap, Rounding::None, pose) == Status::Ok);
+  CHECK(same_bits(pose, ref.pose({39, 0, 0.5f})));
+  REQUIRE(d.sampler.sample(15.5 / rate, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  CHECK(same_bits(pose, ref.pose({15, 16, 0.5f})));
+  // The same with sample_joint.
+  Transform one;
+  REQUIRE(d.sampler.sample(39.5 / rate, Looping::Wrap, Rounding::None, pose) == Status::Ok);
+  REQUIRE(d.sampler.sample(2.0 / rate, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  REQUIRE(d.sampler.sample_joint(31.5 / rate, Looping::Clamp, 0, one) == Status::Ok);
+  CHECK(same_bits(one, ref.pose({31, 32, 0.5f})[0]));
+}
+
+TEST_CASE("a clip with no animated sub-track decodes and plays its constant pose") {
+  // A still clip: every sub-track constant or at the rest pose, so blocks hold no samples.
+  Clip still = short_clip(20);
+  for (uint32_t f = 1; f < still.frame_count; ++f)
+    for (uint32_t j = 0; j < still.joint_count(); ++j) still.at(f, j) = still.at(0, j);
+  Decoded d;
+  compress_into(d, still);
+  REQUIRE(d.view.animated_count() == 0);
+  Decoder dec;
+  REQUIRE(dec.init(d.view) == Status::Ok);
+  BlockBuffer buf;
+  buf.reserve(d.view);
+  CHECK(buf.capacity_tracks() == 0);
+  std::vector<uint8_t> none;
+  for (uint32_t b = 0; b < d.view.block_count(); ++b) {
+    CHECK(dec.decode_block(b, buf) == Status::Ok);
+    CHECK(dec.decode_frames(b, d.view.block_bytes(b), 0, 2, buf) == Status::Ok);
+    CHECK(dec.block_rates(b, d.view.block_bytes(b), none) == Status::Ok);  // (once passed memcpy a null pointer)
+  }
+  std::vector<Transform> pose(d.view.joint_count()), first(d.view.joint_count());
+  REQUIRE(d.sampler.sample(0.0, Looping::Clamp, Rounding::None, first) == Status::Ok);
+  for (double t : {0.01, 0.1, 1.0, -1.0})
+    for (Looping l : {Looping::Clamp, Looping::Wrap}) {
+      REQUIRE(d.sampler.sample(t, l, Rounding::None, pose) == Status::Ok);
+      CHECK(same_bits(pose, first));
+      REQUIRE(d.sampler.seek(t, l, Rounding::None, pose) == Status::Ok);
+      CHECK(same_bits(pose, first));
+    }
+  CHECK(measure(still, d).bound_held);
+}
+
+TEST_CASE("ClipSampler: a 1-frame clip holds its one pose at any time") {
+  Decoded d;
+  compress_into(d, short_clip(1));
+  REQUIRE(d.view.frame_count() == 1);
+  CHECK(d.view.duration() == 0.0f);
+  const Reference ref(d.view);
+  std::vector<Transform> pose(d.view.joint_count());
+  for (double t : {-1.0, 0.0, 0.01, 1.0, 1e9, std::numeric_limits<double>::quiet_NaN()})
+    for (Looping l : {Looping::Clamp, Looping::Wrap})
+      for (Rounding r : {Rounding::None, Rounding::Floor, Rounding::Ceil, Rounding::Nearest}) {
+        CAPTURE(t);
+        REQUIRE(d.sampler.sample(t, l, r, pose) == Status::Ok);
+        CHECK(same_bits(pose, ref.frame(0)));
+        REQUIRE(d.sampler.seek(t, l, r, pose) == Status::Ok);
+        CHECK(same_bits(pose, ref.frame(0)));
+      }
+}
+
+TEST_CASE("ClipSampler: sample_joint equals that joint of sample, and seek equals sample") {
+  Decoded d;
+  compress_into(d, short_clip(40));
+  const ClipView& v = d.view;
+  std::vector<Transform> pose(v.joint_count()), sought(v.joint_count());
+  std::vector<std::string> bad;
+  for (int i = -8; i < int(4 * v.frame_count()) + 8; ++i) {
+    const double t = i * 0.3 / v.sample_rate();  // frames, thirds and wrapped times
+    for (Looping l : {Looping::Clamp, Looping::Wrap}) {
+      REQUIRE(d.sampler.sample(t, l, Rounding::None, pose) == Status::Ok);
+      for (uint32_t j = 0; j < v.joint_count(); ++j) {
+        Transform one;
+        REQUIRE(d.sampler.sample_joint(t, l, j, one) == Status::Ok);
+        if (!same_bits(one, pose[j])) bad.push_back("sample_joint " + std::to_string(j) + " at " + std::to_string(t));
+      }
+      for (Rounding r : {Rounding::None, Rounding::Floor, Rounding::Ceil, Rounding::Nearest}) {
+        REQUIRE(d.sampler.sample(t, l, r, pose) == Status::Ok);
+        REQUIRE(d.sampler.seek(t, l, r, sought) == Status::Ok);
+        if (!same_bits(pose, sought)) bad.push_back("seek at " + std::to_string(t));
+      }
+    }
+  }
+  INFO(bad.size() << " differences, first: " << (bad.empty() ? "" : bad.front()));
+  CHECK(bad.empty());
+}
+
+TEST_CASE("a corrupted block is detected with checksums on and decodes without error when off") {
+  Decoded d;
+  compress_into(d, short_clip(40));
+  const ClipView& v = d.view;
+  const uint32_t b = 1;
+  const BlockRange r = v.block_range(b);
+  // The block's last byte holds samples (or padding): changing it keeps every size valid.
+  std::vector<std::byte> bytes = d.bytes;
+  bytes[r.offset + r.size - 1] ^= std::byte{0x5a};
+  ClipView damaged;
+  REQUIRE(ClipView::open(bytes, damaged) == Status::Ok);
+  BlockBuffer buf;
+  buf.reserve(damaged);
+  Decoder on, off;
+  REQUIRE(on.init(damaged) == Status::Ok);
+  REQUIRE(off.init(damaged, {false, Isa::Auto}) == Status::Ok);
+  CHECK(on.decode_block(b, buf) == Status::ChecksumMismatch);
+  CHECK(on.decode_block(b, buf) == Status::ChecksumMismatch);  // still, the second time
+  CHECK(on.decode_frames(b, damaged.block_bytes(b), 0, 1, buf) == Status::ChecksumMismatch);
+  std::vector<uint8_t> rates(damaged.animated_count());
+  CHECK(on.block_rates(b, damaged.block_bytes(b), rates) == Status::ChecksumMismatch);
+  CHECK(on.decode_block(0, buf) == Status::Ok);
+  CHECK(off.decode_block(b, buf) == Status::Ok);
+  CHECK(off.decode_frames(b, damaged.block_bytes(b), 3, 2, buf) == Status::Ok);
+  // Through the sampler: the damaged block's frames fail, the others play.
+  ClipSampler s;
+  REQUIRE(s.init(damaged) == Status::Ok);
+  std::vector<Transform> pose(v.joint_count());
+  CHECK(s.sample(20.0 / v.sample_rate(), Looping::Clamp, Rounding::None, pose) == Status::ChecksumMismatch);
+  CHECK(s.seek(20.0 / v.sample_rate(), Looping::Clamp, Rounding::None, pose) == Status::ChecksumMismatch);
+  CHECK(s.sample(2.0 / v.sample_rate(), Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  ClipSampler unchecked;
+  REQUIRE(unchecked.init(damaged, {false, Isa::Auto}) == Status::Ok);
+  CHECK(unchecked.sample(20.0 / v.sample_rate(), Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  // A block is checked the first time a decoder decodes it: one verified before the damage is not re-checked.
+  std::vector<std::byte> live = d.bytes;
+  ClipView lv;
+  REQUIRE(ClipView::open(live, lv) == Status::Ok);
+  Decoder once;
+  REQUIRE(once.init(lv) == Status::Ok);
+  CHECK(once.decode_block(b, buf) == Status::Ok);
+  live[r.offset + r.size - 1] ^= std::byte{0x5a};
+  CHECK(once.decode_block(b, buf) == Status::Ok);
+  Decoder fresh;
+  REQUIRE(fresh.init(lv) == Status::Ok);
+  CHECK(fresh.decode_block(b, buf) == Status::ChecksumMismatch);
+}
+
+TEST_CASE("no allocation in decode or sample after init") {
+  Decoded d;
+  compress_into(d, frames(clip_of(kBoxing), 0, 100));  // 7 blocks, the last of 4 frames
+  const ClipView& v = d.view;
+  const uint32_t n = v.joint_count();
+  std::vector<Decoder> decoders(supported_isas().size());
+  for (size_t i = 0; i < decoders.size(); ++i) REQUIRE(decoders[i].init(v, {true, supported_isas()[i]}) == Status::Ok);
+  Decoder unchecked;
+  REQUIRE(unchecked.init(v, {false, Isa::Auto}) == Status::Ok);
+  BlockBuffer a, b;
+  a.reserve(v);
+  b.reserve(v);
+  Sampler sampler;
+  REQUIRE(sampler.init(v) == Status::Ok);
+  std::vector<Transform> pose(n);
+  std::vector<uint8_t> rates(v.animated_count());
+  Transform one;
+  uint32_t failures = 0;
+  double sink = 0.0;
+
+  const uint64_t before = g_allocations.load();
+  for (Decoder& dec : decoders)
+    for (uint32_t blk = 0; blk < v.block_count(); ++blk) {
+      failures += dec.decode_block(blk, a) != Status::Ok;
+      failures += dec.block_rates(blk, v.block_bytes(blk), rates) != Status::Ok;
+      for (uint32_t f = 0; f < v.block_frames(blk); ++f)
+        failures += unchecked.decode_frames(blk, v.block_bytes(blk), f, 1, b) != Status::Ok;
+      failures += sampler.sample({v.block_first_frame(blk), v.block_first_frame(blk), 0.0f}, a, a, pose) != Status::Ok;
+      failures += sampler.sample_joint({v.block_first_frame(blk), v.block_first_frame(blk), 0.0f}, a, a, n - 1, one) !=
+                  Status::Ok;
+      sink += pose[0].translation.x + one.rotation.w;
+    }
+  for (int pass = 0; pass < 2; ++pass)
+    for (int i = -20; i < int(3 * v.frame_count()) + 20; ++i) {
+      const double t = (pass == 0 ? i : -i) * 0.37 / v.sample_rate();
+      for (Looping l : {Looping::Clamp, Looping::Wrap})
+        for (Rounding r : {Rounding::None, Rounding::Floor, Rounding::Ceil, Rounding::Nearest}) {
+          failures += d.sampler.sample(t, l, r, pose) != Status::Ok;
+          sink += pose[n / 2].translation.y;
+          failures += d.sampler.seek(t, l, r, pose) != Status::Ok;
+          sink += pose[n / 2].rotation.x;
+        }
+      for (uint32_t j = 0; j < n; ++j) {
+        failures += d.sampler.sample_joint(t, Looping::Wrap, j, one) != Status::Ok;
+        sink += one.scale.z;
+      }
+      const SamplePoint p = locate(v.frame_count(), v.sample_rate(), t, Looping::Wrap);
+      sink += p.alpha;
+    }
+  failures += v.apply_constants(pose) != Status::Ok;
+  const uint64_t allocations = g_allocations.load() - before;
+
+  CHECK(failures == 0);
+  CHECK(allocations == 0);
+  CHECK(std::isfinite(sink));
+}
+
+TEST_CASE("ClipView rejects bad input with the right Status") {
+  Decoded d;
+  compress_into(d, short_clip(40));
+  const std::vector<std::byte>& good = d.bytes;
+  const uint32_t metadata = d.view.metadata_size();
+  auto open = [](std::span<const std::byte> bytes) {
+    ClipView v;
+    return ClipView::open(bytes, v);
+  };
+  auto put = [](std::vector<std::byte>& b, uint32_t at, auto value) { std::memcpy(b.data() + at, &value, sizeof value); };
+  // Recomputes the metadata checksum, so that only the check under test can fail.
+  auto reseal = [&](std::vector<std::byte>& b) {
+    put(b, format::kMetadataChecksumOffset, metadata_checksum(b.data(), metadata));
+  };
+  auto modified = [&](auto edit, bool seal) {
+    std::vector<std::byte> b = good;
+    edit(b);
+    if (seal) reseal(b);
+    return open(b);
+  };
+
+  CHECK(open(good) == Status::Ok);
+  CHECK(open({}) == Status::Truncated);
+  CHECK(open(std::span(good).first(3)) == Status::Truncated);
+  CHECK(open(std::span(good).first(10)) == Status::Truncated);
+  CHECK(open(std::span(good).first(format::kHeaderSize - 1)) == Status::Truncated);
+  CHECK(open(std::span(good).first(metadata - 1)) == Status::Truncated);
+  CHECK(open(std::span(good).first(metadata)) == Status::Ok);  // the metadata alone opens (streaming)
+
+  CHECK(modified([](auto& b) { b[0] = std::byte{'X'}; }, true) == Status::BadMagic);
+  CHECK(modified([](auto& b) { b[3] = std::byte{'z'}; }, true) == Status::BadMagic);
+  std::vector<std::byte> text(100, std::byte{'a'});
+  CHECK(open(text) == Status::BadMagic);
+  CHECK(modified([&](auto& b) { put(b, format::kVersionOffset, uint16_t(2)); }, true) == Status::UnsupportedVersion);
+  CHECK(modified([&](auto& b) { put(b, format::kVersionOffset, uint16_t(0)); }, true) == Status::UnsupportedVersion);
+  CHECK(modified([&](auto& b) { put(b, format::kHeaderSizeOffset, uint16_t(63)); }, true) == Status::Corrupt);
+
+  // Impossible header values, each with a valid checksum.
+  auto corrupt = [&](uint32_t at, auto value) {
+    return modified([&](auto& b) { put(b, at, value); }, true);
+  };
+  CHECK(corrupt(format::kFlagsOffset, d.view.flags() | (1u << 7)) == Status::Corrupt);
+  CHECK(corrupt(format::kJointCountOffset, 0u) == Status::Corrupt);
+  CHECK(corrupt(format::kJointCountOffset, 70000u) == Status::Corrupt);
+  CHECK(corrupt(format::kFrameCountOffset, 0u) == Status::Corrupt);
+  CHECK(corrupt(format::kFrameCountOffset, 60u) == Status::Corrupt);  // 4 blocks, the header says 3
+  CHECK(corrupt(format::kBlockCountOffset, 4u) == Status::Corrupt);
+  for (float rate : {0.0f, -30.0f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()})
+    CHECK(corrupt(format::kSampleRateOffset, rate) == Status::Corrupt);
+  CHECK(corrupt(format::kAnimatedCountOffset, d.view.animated_count() + 1) == Status::Corrupt);
+  CHECK(corrupt(format::kConstantCountOffset, d.view.joint_count() * 3u) == Status::Corrupt);
+  CHECK(corrupt(format::kMetadataSizeOffset, 10u) == Status::Corrupt);
+  CHECK(corrupt(format::kFileSizeOffset, uint64_t(metadata - 1)) == Status::Corrupt);
+  CHECK(corrupt(format::kFileSizeOffset, uint64_t(good.size() + 1)) == Status::Corrupt);
+  CHECK(corrupt(format::kSkeletonOffset, 0u) == Status::Corrupt);
+  CHECK(corrupt(format::kFlagsOffset, d.view.flags() & ~format::kFlagSkeleton) == Status::Corrupt);
+  if (metadata % format::kPageSize != 0)
+    CHECK(corrupt(format::kFlagsOffset, d.view.flags() | format::kFlagPageAligned) == Status::Corrupt);
+  // A plausible value without a matching checksum: the checksum is the guard.
+  CHECK(modified([&](auto& b) { put(b, format::kSampleRateOffset, 60.0f); }, false) == Status::ChecksumMismatch);
+  CHECK(modified([&](auto& b) { put(b, format::kSampleRateOffset, 60.0f); }, true) == Status::Ok);
+  CHECK(modified([&](auto& b) { b[metadata - 1] ^= std::byte{1}; }, false) == Status::ChecksumMismatch);
+  CHECK(modified([&](auto& b) { b[format::kMetadataChecksumOffset] ^= std::byte{1}; }, false) ==
+        Status::ChecksumMismatch);
+  // A failed open leaves an empty view.
+  std::vector<std::byte> bad = good;
+  bad[0] = std::byte{0};
+  ClipView v = d.view;
+  CHECK(ClipView::open(bad, v) == Status::BadMagic);
+  CHECK(v.joint_count() == 0);
+  CHECK(v.block_count() == 0);
+}
+
+TEST_CASE("describe() names every status") {
+  std::set<std::string> seen;
+  for (Status s : {Status::Ok, Status::Truncated, Status::BadMagic, Status::UnsupportedVersion, Status::Corrupt,
+                   Status::ChecksumMismatch, Status::BadArgument, Status::NoRestPose, Status::NotReady, Status::IoError,
+                   Status::OverBudget}) {
+    const char* text = describe(s);
+    REQUIRE(text != nullptr);
+    CHECK(std::strlen(text) > 0);
+    CHECK(std::string(text) != "unknown status");
+    seen.insert(text);
+  }
+  CHECK(seen.size() == 11);
+}
+
+TEST_CASE("bad arguments to the decoder and samplers") {
+  Decoded d;
+  compress_into(d, short_clip(40));
+  const ClipView& v = d.view;
+  REQUIRE(v.animated_count() > 0);
+  const uint32_t n = v.joint_count(), last = v.block_count() - 1;
+  Decoder dec;
+  REQUIRE(dec.init(v) == Status::Ok);
+  BlockBuffer buf, empty;
+  buf.reserve(v);
+  CHECK(buf.capacity_tracks() == v.animated_count());
+  CHECK(buf.bytes() == size_t(v.animated_count()) * 256);
+  CHECK(buf.block() == BlockBuffer::kNoBlock);
+  CHECK_FALSE(buf.holds(0));
+
+  CHECK(dec.decode_block(v.block_count(), buf) == Status::BadArgument);
+  // Another block's bytes: a size mismatch, or (same size) a checksum mismatch.
+  CHECK(dec.decode_block(0, v.block_bytes(1), buf) != Status::Ok);
+  CHECK(dec.decode_block(0, v.block_bytes(0).first(v.block_bytes(0).size() - 1), buf) == Status::BadArgument);
+  CHECK(dec.decode_block(0, empty) == Status::BadArgument);
+  CHECK(dec.decode_frames(0, v.block_bytes(0), 0, 0, buf) == Status::BadArgument);
+  CHECK(dec.decode_frames(0, v.block_bytes(0), 0, 3, buf) == Status::BadArgument);
+  CHECK(dec.decode_frames(0, v.block_bytes(0), 16, 1, buf) == Status::BadArgument);
+  CHECK(dec.decode_frames(0, v.block_bytes(0), 15, 2, buf) == Status::BadArgument);
+  CHECK(dec.decode_frames(last, v.block_bytes(last), v.block_frames(last), 1, buf) == Status::BadArgument);
+  CHECK(dec.decode_frames(0, v.block_bytes(0), 0, 1, empty) == Status::BadArgument);
+  CHECK(dec.decode_frames(v.block_count(), v.block_bytes(0), 0, 1, buf) == Status::BadArgument);
+  std::vector<uint8_t> rates(v.animated_count());
+  CHECK(dec.block_rates(0, v.block_bytes(0), std::span(rates).first(rates.size() - 1)) == Status::BadArgument);
+  REQUIRE(dec.block_rates(0, v.block_bytes(0), rates) == Status::Ok);
+  for (uint8_t r : rates) CHECK(r < format::kRateCount);
+  if (best_isa() != Isa::Avx2) CHECK(Decoder{}.init(v, {true, Isa::Avx2}) == Status::BadArgument);
+
+  // The view's own range checks.
+  CHECK(v.block_frames(v.block_count()) == 0);
+  CHECK(v.block_range(v.block_count()).size == 0);
+  CHECK(v.block_bytes(v.block_count()).empty());
+  std::vector<AnimatedTrack> tracks(v.animated_count() + 1);
+  CHECK(v.animated_tracks(tracks) == Status::BadArgument);
+  tracks.pop_back();
+  REQUIRE(v.animated_tracks(tracks) == Status::Ok);
+  for (size_t i = 1; i < tracks.size(); ++i)
+    CHECK(tracks[i - 1].joint * 3 + tracks[i - 1].sub_track < tracks[i].joint * 3 + tracks[i].sub_track);
+  for (const AnimatedTrack& t : tracks) CHECK(v.kind(t.joint, t.sub_track) == format::kAnimated);
+  std::vector<Transform> pose(n), wrong(n + 1);
+  CHECK(v.apply_constants(wrong) == Status::BadArgument);
+
+  // Sampler: buffers that do not hold the frames, and wrong spans, leave the output untouched.
+  Sampler s;
+  CHECK(s.init(v, std::span(wrong)) == Status::BadArgument);
+  REQUIRE(s.init(v) == Status::Ok);
+  CHECK(s.base_pose().size() == n);
+  REQUIRE(dec.decode_block(0, buf) == Status::Ok);
+  Transform marker;
+  marker.translation = {123.0f, 0, 0};
+  std::fill(pose.begin(), pose.end(), marker);
+  CHECK(s.sample({16, 16, 0.0f}, buf, buf, pose) == Status::BadArgument);
+  CHECK(s.sample({15, 16, 0.5f}, buf, buf, pose) == Status::BadArgument);
+  CHECK(pose[0].translation.x == 123.0f);
+  CHECK(s.sample({3, 4, 0.5f}, buf, buf, wrong) == Status::BadArgument);
+  CHECK(s.sample({3, 4, 0.5f}, buf, buf, pose) == Status::Ok);
+  Transform one;
+  CHECK(s.sample_joint({3, 4, 0.5f}, buf, buf, n, one) == Status::BadArgument);
+  CHECK(s.sample_joint({20, 20, 0.0f}, buf, buf, 0, one) == Status::BadArgument);
+  CHECK(s.sample_joint({3, 4, 0.5f}, buf, buf, n - 1, one) == Status::Ok);
+  CHECK(same_bits(one, pose[n - 1]));
+  // A buffer with only some frames decoded holds only those.
+  REQUIRE(dec.decode_frames(1, v.block_bytes(1), 4, 2, buf) == Status::Ok);
+  CHECK(buf.holds(20));
+  CHECK(buf.holds(21));
+  CHECK_FALSE(buf.holds(19));
+  CHECK_FALSE(buf.holds(22));
+  CHECK_FALSE(buf.holds(3));
+  CHECK(s.sample({20, 21, 0.5f}, buf, buf, pose) == Status::Ok);
+  CHECK(s.sample({21, 22, 0.5f}, buf, buf, pose) == Status::BadArgument);
+  buf.clear();
+  CHECK_FALSE(buf.holds(20));
+
+  // ClipSampler: wrong spans and joints.
+  CHECK(d.sampler.sample(0.1, Looping::Clamp, Rounding::None, wrong) == Status::BadArgument);
+  CHECK(d.sampler.seek(0.1, Looping::Clamp, Rounding::None, wrong) == Status::BadArgument);
+  CHECK(d.sampler.sample_joint(0.1, Looping::Clamp, n, one) == Status::BadArgument);
+  CHECK(d.sampler.sample(0.1, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  ClipSampler rest_mismatch;
+  CHECK(rest_mismatch.init(v, {}, std::span(wrong)) == Status::BadArgument);
+}
