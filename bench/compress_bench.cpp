@@ -50,7 +50,8 @@ Run time_compress(const Clip& clip, uint32_t threads, int runs) {
     const std::vector<std::byte> bytes = compress(clip, settings, &r.stats);
     seconds.push_back((now_ns() - t0) * 1e-9);
     cpu.push_back(cpu_seconds() - c0);
-    if (i > 0 && bytes.size() != r.bytes) std::fprintf(stderr, "warning: %s: output size changed between runs\n", clip.name.c_str());
+    if (i > 0 && bytes.size() != r.bytes)
+      std::fprintf(stderr, "warning: %s: output size changed between runs\n", clip.name.c_str());
     r.bytes = bytes.size();
   }
   r.seconds = median(seconds);
@@ -99,7 +100,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s: %s\n", c.label.c_str(), e.what());
       continue;
     }
-    if (one.bytes != all.bytes) std::fprintf(stderr, "warning: %s: 1-thread and all-thread sizes differ\n", c.label.c_str());
+    if (one.bytes != all.bytes)
+      std::fprintf(stderr, "warning: %s: 1-thread and all-thread sizes differ\n", c.label.c_str());
     const double acl_s = c.ref ? c.ref->get("acl_compress_s") : NAN;
     const double acl_bytes = c.ref ? c.ref->get("acl_bytes") : NAN;
     total1 += one.seconds;

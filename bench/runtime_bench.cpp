@@ -12,8 +12,8 @@
 // microseconds, and the figure sums each piece's median over the passes (bench_common.h, measure_passes), so a
 // pass interrupted by the scheduler does not count its wait. The 10th percentile stands beside it: on a loaded
 // machine, the passes that ran with warm caches. With --repeat N the whole set runs N times, clips interleaved,
-// and the median of the N figures is reported. ACL's figures are from ../shared/reference/acl_ozz_reference*.csv. Nothing here asserts a
-// time: it is not part of ctest.
+// and the median of the N figures is reported. ACL's figures are from ../shared/reference/acl_ozz_reference*.csv.
+// Nothing here asserts a time: it is not part of ctest. docs/performance.md has the results and how to read them.
 //
 // Usage: animz_bench_runtime [clip files...] [--filter TEXT] [--budget-ms N] [--repeat N] [--seeks N]
 //                            [--only decode,forward,forward60,seek,random,joint] [--gltf-rate HZ] [--shared DIR]
@@ -348,8 +348,8 @@ void print_clip(const Prepared& pc, const ClipResult& r) {
 void print_summary(const std::vector<Prepared>& clips, const std::vector<ClipResult>& results) {
   std::printf("\n### Summary\n\nMedians, ns per block, pose or joint (p10: 10th percentile); ACL columns from the "
               "reference CSV; x = ACL / animz.\n\n");
-  std::printf("| clip | joints | frames | block scalar | block sse2 | block avx2 | MB/s (best isa) | forward | fwd p10 | "
-              "ACL fwd | x | seek | seek p10 | ACL rnd | x | seek / fwd | fwd 60 Hz | joint fwd | joint rnd |\n");
+  std::printf("| clip | joints | frames | block scalar | block sse2 | block avx2 | MB/s (best isa) | forward | "
+              "fwd p10 | ACL fwd | x | seek | seek p10 | ACL rnd | x | seek / fwd | fwd 60 Hz | joint fwd | joint rnd |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (size_t i = 0; i < clips.size(); ++i) {
     const Prepared& pc = clips[i];
@@ -417,7 +417,8 @@ int main(int argc, char** argv) {
     for (uint32_t b = 0; b < p.view.block_count(); ++b) p.block_bytes += p.view.block_range(b).size;
   }
   if (clips.empty()) {
-    std::fprintf(stderr, "no clips (looked in %s/data/acl and the Debian packages' folders)\n", args.shared_dir.c_str());
+    std::fprintf(stderr, "no clips (looked in %s/data/acl and the Debian packages' folders)\n",
+                 args.shared_dir.c_str());
     return 1;
   }
 

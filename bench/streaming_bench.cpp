@@ -4,9 +4,9 @@
 //
 // The clip: the CMU clips 01_01 and 01_03 (assimp-testmodels) back to back, 120 Hz, 31 joints, 60 s, compressed
 // page-aligned, written beside the executable. Each trial gives P players random start times, waits until every
-// one has its first pose, then runs a real-time 60 Hz loop for --seconds: every tick updates each player by the
-// wall time since the last tick and samples it (the game thread's work; the streamer's I/O thread and decode
-// workers run beside it on the same cores). A trial passes when no pose was held (zero misses) and at least 99%
+// one has its first pose, then runs a real-time 60 Hz loop for --seconds: every tick one CrowdJob updates each
+// player by the wall time since the last tick and samples it (the game thread's work; the streamer's I/O thread
+// and decode workers run beside it on the same cores). A trial passes when no pose was held (zero misses) and at least 99%
 // of ticks finished their work within the 16.7 ms frame. P doubles until a trial fails, then bisects.
 //
 // Seek latency: time from Player::seek to the first fresh pose, polling ready(), for random targets; with the
@@ -139,6 +139,7 @@ struct Trial {
   double work_median_ms = 0, work_p99_ms = 0, work_max_ms = 0;
   double blocks_per_s = 0, mb_per_s = 0, decode_ms_per_s = 0;
   double cpu_cores = 0;  // process CPU seconds (all threads) per wall second
+  double latency_mean_ms = 0, latency_max_ms = 0;  // request to decoded, over the trial
   bool pass() const { return misses == 0 && late_ticks * 100 <= ticks; }
 };
 
@@ -153,6 +154,13 @@ Trial run_trial(const Config& cfg, const std::string& kind, const std::string& p
   }
   const uint32_t joints = rig.clip->view().joint_count();
   std::vector<Transform> pose(joints);
+  // One CrowdJob over the whole crowd per tick; every player samples into the same scratch pose.
+  std::vector<Player*> crowd;
+  for (auto& p : rig.players) crowd.push_back(p.get());
+  const std::vector<std::span<Transform>> outputs(crowd.size(), std::span<Transform>(pose));
+  CrowdJob job;
+  job.players = crowd;
+  job.outputs = outputs;
   const StreamerCounters before = rig.streamer.counters();
   uint64_t misses_before = 0;
   for (auto& p : rig.players) misses_before += p->counters().misses;
@@ -167,10 +175,9 @@ Trial run_trial(const Config& cfg, const std::string& kind, const std::string& p
     const auto tick = Clock::now();
     const double dt = std::chrono::duration<double>(tick - last).count();
     last = tick;
-    for (auto& p : rig.players) {
-      p->update(dt);
-      if (p->sample(pose) != Status::Ok) ++t.misses;
-    }
+    job.dt = dt;
+    if (job.run() != Status::Ok) die("CrowdJob::run");
+    t.misses += job.misses;
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - tick).count();
     work.push_back(ms);
     t.late_ticks += ms > 16.6667;
@@ -188,6 +195,9 @@ Trial run_trial(const Config& cfg, const std::string& kind, const std::string& p
   t.blocks_per_s = double(after.blocks_read - before.blocks_read) / elapsed;
   t.mb_per_s = double(after.bytes_read - before.bytes_read) / elapsed / 1e6;
   t.decode_ms_per_s = double(after.decode_ns - before.decode_ns) / elapsed / 1e6;
+  const uint64_t decoded = after.blocks_decoded - before.blocks_decoded;
+  t.latency_mean_ms = decoded ? double(after.latency_sum_ns - before.latency_sum_ns) / double(decoded) / 1e6 : 0.0;
+  t.latency_max_ms = double(after.latency_max_ns) / 1e6;  // includes the warm-up
   return t;
 }
 
@@ -197,10 +207,10 @@ void print_trial(const Trial& t) {
     return;
   }
   std::printf("  %6u players: %s  misses %llu, ticks %llu (late %llu), work per tick median %.2f ms p99 %.2f max %.2f; "
-              "%.0f blocks/s, %.1f MB/s read, decode %.1f ms/s; CPU %.2f cores\n",
+              "%.0f blocks/s, %.1f MB/s read, decode %.1f ms/s, latency mean %.2f ms max %.1f; CPU %.2f cores\n",
               t.players, t.pass() ? "PASS" : "FAIL", (unsigned long long)t.misses, (unsigned long long)t.ticks,
               (unsigned long long)t.late_ticks, t.work_median_ms, t.work_p99_ms, t.work_max_ms, t.blocks_per_s,
-              t.mb_per_s, t.decode_ms_per_s, t.cpu_cores);
+              t.mb_per_s, t.decode_ms_per_s, t.latency_mean_ms, t.latency_max_ms, t.cpu_cores);
   std::fflush(stdout);
 }
 

@@ -38,10 +38,11 @@ void run_all(const std::string& dir, bool must_exist) {
     CAPTURE(f.string());
     const std::vector<std::byte> bytes = read_bytes(f);
     const animz::fuzz::Outcome out = animz::fuzz::run(bytes);
-    INFO("open: " << animz::describe(out.open) << ", blocks " << out.blocks_ok << " ok / " << out.blocks_failed
-                  << " failed, samples " << out.samples_ok << " ok / " << out.samples_failed << " failed");
+    INFO("open: " << std::string(animz::describe(out.open)) << ", blocks " << out.blocks_ok << " ok / "
+                  << out.blocks_failed << " failed, samples " << out.samples_ok << " ok / " << out.samples_failed
+                  << " failed");
     CHECK(out.violation == nullptr);
-    if (out.violation) MESSAGE(out.violation);
+    if (out.violation) MESSAGE(std::string(out.violation));
   }
   MESSAGE(dir << ": " << files.size() << " inputs");
 }

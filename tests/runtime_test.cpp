@@ -135,7 +135,8 @@ struct Reference {
 };
 
 // Compresses a clip into d and opens it.
-void compress_into(Decoded& d, const Clip& clip, const CompressSettings& settings = {}, CompressStats* stats = nullptr) {
+void compress_into(Decoded& d, const Clip& clip, const CompressSettings& settings = {},
+                   CompressStats* stats = nullptr) {
   d.bytes = compress(clip, settings, stats);
   open_decoded(d);
 }
@@ -611,7 +612,9 @@ TEST_CASE("ClipView rejects bad input with the right Status") {
     ClipView v;
     return ClipView::open(bytes, v);
   };
-  auto put = [](std::vector<std::byte>& b, uint32_t at, auto value) { std::memcpy(b.data() + at, &value, sizeof value); };
+  auto put = [](std::vector<std::byte>& b, uint32_t at, auto value) {
+    std::memcpy(b.data() + at, &value, sizeof value);
+  };
   // Recomputes the metadata checksum, so that only the check under test can fail.
   auto reseal = [&](std::vector<std::byte>& b) {
     put(b, format::kMetadataChecksumOffset, metadata_checksum(b.data(), metadata));

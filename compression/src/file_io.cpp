@@ -1,10 +1,13 @@
 #include <animz/compression/compress.h>
 
+#include "file_io.h"
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
+#include <fstream>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -52,6 +55,21 @@ std::vector<std::byte> read_file(const std::string& path) {
   std::fclose(f);
   if (failed) throw Error(path + ": read error");
   return out;
+}
+
+std::string read_text_file(const std::string& path) {
+  constexpr uint64_t kMaxFileBytes = uint64_t(1) << 31;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": cannot open: not a readable file");
+  const uint64_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw Error(path + ": cannot open: " + ec.message());
+  if (size > kMaxFileBytes) throw Error(path + ": " + std::to_string(size) + " bytes is more than the 2 GiB limit");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error(path + ": cannot open: " + std::strerror(errno));
+  std::string text(size_t(size), '\0');
+  f.read(text.data(), std::streamsize(size));
+  if (size_t(f.gcount()) != size) throw Error(path + ": read error");
+  return text;
 }
 
 }  // namespace animz

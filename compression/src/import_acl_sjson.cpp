@@ -16,12 +16,13 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "file_io.h"
+
 namespace animz {
 namespace {
 
 constexpr double kCentimetre = 0.01;
 constexpr uint64_t kMaxSamples = uint64_t(1) << 26;  // frames x bones, for clips whose tracks are all absent
-constexpr uint64_t kMaxFileBytes = uint64_t(1) << 31;
 constexpr int kMaxDepth = 64;  // nesting of skipped values
 
 // Whole numbers in full (a count of 1000000000000 reads better than 1e+12), others to 10 digits.
@@ -633,24 +634,11 @@ class SjsonReader {
   std::vector<Track> tracks_;
 };
 
-std::string read_text(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": cannot open: not a readable file");
-  const uint64_t size = std::filesystem::file_size(path, ec);
-  if (ec) throw Error(path + ": cannot open: " + ec.message());
-  if (size > kMaxFileBytes) throw Error(path + ": " + std::to_string(size) + " bytes is more than the 2 GiB limit");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(path + ": cannot open: " + std::strerror(errno));
-  std::string text(size_t(size), '\0');
-  f.read(text.data(), std::streamsize(size));
-  if (size_t(f.gcount()) != size) throw Error(path + ": read error");
-  return text;
-}
 
 }  // namespace
 
 Import import_acl_sjson(const std::string& path, const ImportOptions& options) {
-  const std::string text = read_text(path);
+  const std::string text = read_text_file(path);
   SjsonReader reader(path, text);
   reader.read();
   return reader.build(options);

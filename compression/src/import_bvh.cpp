@@ -15,6 +15,7 @@
 #include <string_view>
 #include <unordered_set>
 
+#include "file_io.h"
 #include "quat_math.h"
 
 namespace animz {
@@ -25,7 +26,6 @@ using qmath::DVec3;
 
 // Guards the sample allocation of clips whose frame count the file size does not bound (no channels at all).
 constexpr uint64_t kMaxSamples = uint64_t(1) << 26;
-constexpr uint64_t kMaxFileBytes = uint64_t(1) << 31;
 
 enum Channel : uint8_t { kXpos, kYpos, kZpos, kXrot, kYrot, kZrot };
 
@@ -283,24 +283,11 @@ UnitGuess guess_unit(double extent) {
   return best;
 }
 
-std::string read_text(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": cannot open: not a readable file");
-  const uint64_t size = std::filesystem::file_size(path, ec);
-  if (ec) throw Error(path + ": cannot open: " + ec.message());
-  if (size > kMaxFileBytes) throw Error(path + ": " + std::to_string(size) + " bytes is more than the 2 GiB limit");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(path + ": cannot open: " + std::strerror(errno));
-  std::string text(size_t(size), '\0');
-  f.read(text.data(), std::streamsize(size));
-  if (size_t(f.gcount()) != size) throw Error(path + ": read error");
-  return text;
-}
 
 }  // namespace
 
 Import import_bvh(const std::string& path, const ImportOptions& options) {
-  const std::string text = read_text(path);
+  const std::string text = read_text_file(path);
   Parser in(path, text);
   const Hierarchy h = parse_hierarchy(in);
 

@@ -60,10 +60,11 @@ void decode_track_sse2(const BlockInput& in, const TrackInput& t, float* dst) {
     const uint32_t bits = t.bits[k];
     const uint64_t start = t.bit + prefix(t, k);
     for (uint32_t f = 0; f < whole; f += 4) {
-      alignas(16) int32_t q[4];
+      int32_t q[4];
       for (uint32_t l = 0; l < 4; ++l)
         q[l] = bits ? int32_t(detail::read_bits(in.data, in.size, start + (f + l) * step, bits)) : 0;
-      const __m128 v = _mm_add_ps(offset, _mm_mul_ps(scale, _mm_cvtepi32_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(q)))));
+      // Built from registers: a 16-byte reload of four 4-byte stores would stall on store forwarding.
+      const __m128 v = _mm_add_ps(offset, _mm_mul_ps(scale, _mm_cvtepi32_ps(_mm_setr_epi32(q[0], q[1], q[2], q[3]))));
       _mm_storeu_ps(out + f, v);
     }
   }

@@ -26,7 +26,7 @@ enum SlotState : uint32_t {
   kQueued,   // requested; the request waits in the I/O thread's queue (owner may cancel)
   kReading,  // the I/O thread is copying the block into a staging buffer (owner may cancel)
   kRead,     // bytes staged (or in place), waiting for a decode worker (owner may cancel)
-  kLoading,  // a worker is decoding into the slot's buffer
+  kLoading,  // a streamer thread writes the slot: a worker decoding into its buffer, or a failure message
   kReady,    // buffer holds the block
   kFailed,   // error holds why
 };

@@ -18,7 +18,10 @@ Player::~Player() {
 void Player::update(double dt) {
   if (dt > 0.0 && std::isfinite(dt)) {
     time_ += dt * double(speed_);
-    dt_estimate_ = dt;
+    // The update interval the window plans for: a running mean, but never more than this update's dt, so one
+    // long frame (a hitch) does not make the window skip the blocks the following normal frames need.
+    dt_mean_ += (dt - dt_mean_) * 0.125;
+    dt_estimate_ = std::min(dt, dt_mean_);
   }
   if (looping_ == Looping::Clamp) time_ = std::clamp(time_, 0.0, end_time_);
   refresh(false);

@@ -248,6 +248,7 @@ Status Streamer::create_player(StreamClip& clip, const PlayerOptions& options, s
   p->speed_ = options.speed;
   p->max_retries_ = options.max_retries;
   p->dt_estimate_ = options.update_interval > 0.0 ? options.update_interval : 1.0 / 60.0;
+  p->dt_mean_ = p->dt_estimate_;
   // Clamp keeps time in [0, end]; end is nudged up until locate() puts it exactly on the last frame, so a clamped
   // time gives the same pose as any time past the end.
   const float rate = v.sample_rate();
@@ -316,14 +317,18 @@ StreamerCounters Streamer::counters() const {
 }
 
 void Streamer::Impl::fail(const Request& r, const StreamError& error, uint32_t from_state) {
-  // error is written while the slot is ours (from_state) and published by the release below; in kReading the
-  // owner may cancel meanwhile, and then the failure is dropped with the request.
+  // The message may only be written while no one else can touch the slot: take it to kLoading first (from
+  // kReading the owner could cancel it meanwhile and reuse the slot), write, then publish kFailed.
+  if (from_state != kLoading) {
+    uint64_t expect = pack(r.ticket, from_state);
+    if (!r.slot->word.compare_exchange_strong(expect, pack(r.ticket, kLoading), std::memory_order_acq_rel)) {
+      cancelled.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+  }
   *r.slot->error = error;
-  uint64_t expect = pack(r.ticket, from_state);
-  if (r.slot->word.compare_exchange_strong(expect, pack(r.ticket, kFailed), std::memory_order_acq_rel))
-    failures.fetch_add(1, std::memory_order_relaxed);
-  else
-    cancelled.fetch_add(1, std::memory_order_relaxed);
+  failures.fetch_add(1, std::memory_order_relaxed);
+  r.slot->word.store(pack(r.ticket, kFailed), std::memory_order_release);
 }
 
 void Streamer::Impl::release_staging(int32_t index, bool from_io) {

@@ -34,7 +34,9 @@ struct CompressStats {
 };
 
 // Compresses the clip so that every joint's error (error.h) stays at or below its threshold at every frame
-// and halfway between frames, as the runtime decodes and interpolates it. Validates the clip first. Throws
+// and halfway between frames, as the runtime decodes and interpolates it. That holds with the default
+// RotationFormat::DropLargest; with DropW a joint turned close to 180 degrees (W near 0) can exceed it, since
+// float32 cannot rebuild W there, and CompressStats::max_error reports by how much. Validates the clip first. Throws
 // Error on invalid input. Cost: roughly O(frames x joints x depth), in parallel over 16-frame blocks.
 std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settings = {}, CompressStats* stats = nullptr);
 

@@ -119,7 +119,7 @@ class Player {
   uint32_t settled_a_ = BlockBuffer::kNoBlock, settled_b_ = BlockBuffer::kNoBlock;
   float settled_speed_ = 0.0f;
   bool settled_ = false;
-  double time_ = 0.0, end_time_ = 0.0, dt_estimate_ = 1.0 / 60.0;
+  double time_ = 0.0, end_time_ = 0.0, dt_estimate_ = 1.0 / 60.0, dt_mean_ = 1.0 / 60.0;
   float speed_ = 1.0f;
   Looping looping_ = Looping::Wrap;
   Rounding rounding_ = Rounding::None;

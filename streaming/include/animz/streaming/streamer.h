@@ -48,7 +48,7 @@ struct Event {
 };
 
 // Called on the thread that calls Player::update or Player::sample (never on a streamer thread), so it may touch
-// the game's own state without locks. It must not destroy the player it is told about.
+// the game's own state without locks. It must not call into, or destroy, the player it is told about.
 using EventCallback = void (*)(const Event& event, void* user);
 
 struct StreamerOptions {

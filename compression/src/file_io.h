@@ -1,0 +1,12 @@
+// File reading shared by the importers (internal).
+#pragma once
+
+#include <string>
+
+namespace animz {
+
+// The whole file as text. Throws Error naming the path when it is missing, not a regular file, over 2 GiB or
+// unreadable.
+std::string read_text_file(const std::string& path);
+
+}  // namespace animz
