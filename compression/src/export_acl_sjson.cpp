@@ -98,24 +98,18 @@ std::string to_acl_sjson(const Clip& clip) {
   for (uint32_t j = 0; j < n; ++j) {
     w.raw("\t{\n\t\tname = ");
     w.str(s.names[j]);
-    w.raw("\n\t\trotations =\n\t\t[\n");
-    for (uint32_t f = 0; f < clip.frame_count; ++f) {
-      w.raw("\t\t\t");
-      w.quat(clip.at(f, j).rotation);
-      w.raw("\n");
-    }
-    w.raw("\t\t]\n\t\ttranslations =\n\t\t[\n");
-    for (uint32_t f = 0; f < clip.frame_count; ++f) {
-      w.raw("\t\t\t");
-      w.cm(clip.at(f, j).translation);
-      w.raw("\n");
-    }
-    w.raw("\t\t]\n\t\tscales =\n\t\t[\n");
-    for (uint32_t f = 0; f < clip.frame_count; ++f) {
-      w.raw("\t\t\t");
-      w.scale(clip.at(f, j).scale);
-      w.raw("\n");
-    }
+    // One array of samples per sub-track, one sample per line.
+    auto samples = [&](const char* head, auto&& put) {
+      w.raw(head);
+      for (uint32_t f = 0; f < clip.frame_count; ++f) {
+        w.raw("\t\t\t");
+        put(clip.at(f, j));
+        w.raw("\n");
+      }
+    };
+    samples("\n\t\trotations =\n\t\t[\n", [&](const Transform& t) { w.quat(t.rotation); });
+    samples("\t\t]\n\t\ttranslations =\n\t\t[\n", [&](const Transform& t) { w.cm(t.translation); });
+    samples("\t\t]\n\t\tscales =\n\t\t[\n", [&](const Transform& t) { w.scale(t.scale); });
     w.raw("\t\t]\n\t}\n");
   }
   w.raw("]\n");
