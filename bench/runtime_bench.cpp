@@ -139,7 +139,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
     auto piece = [&](uint32_t c) {
       const uint32_t first = c * kBlocksPerPiece, end = std::min(blocks, first + kBlocksPerPiece);
       for (uint32_t b = first; b < end; ++b) check(dec.decode_block(b, buf), label + ": decode_block");
-      g_sink = g_sink + buf.track(0)[0];
+      g_sink = g_sink + buf.floats()[0];
       return end - first;
     };
     r.set(Figure(kBlockScalar + k), measure_passes(piece, nothing, pieces(blocks, kBlocksPerPiece), budget_ns));

@@ -4,6 +4,8 @@ add_library(animz_runtime
   src/clip_view.cpp
   src/block_decoder.cpp
   src/block_kernels.cpp
+  src/block_kernels_avx2.cpp
+  src/lane_layout.cpp
   src/sampler.cpp
   src/clip_sampler.cpp
 )

@@ -359,7 +359,7 @@ TEST_CASE("page-aligned output: every block on a 4 KiB page, decoding identicall
     CHECK(av.block_range(b).offset % format::kPageSize == 0);
     REQUIRE(pd.decode_block(b, pb) == Status::Ok);
     REQUIRE(ad.decode_block(b, ab) == Status::Ok);
-    CHECK(std::memcmp(pb.track(0), ab.track(0), pb.bytes()) == 0);
+    CHECK(std::memcmp(pb.floats().data(), ab.floats().data(), pb.floats().size_bytes()) == 0);
   }
   Decoded d;
   d.bytes = aligned;

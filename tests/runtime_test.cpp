@@ -95,7 +95,7 @@ bool same_frames(std::span<const AnimatedTrack> tracks, const BlockBuffer& a, co
   for (uint32_t i = 0; i < tracks.size(); ++i)
     for (uint32_t c = 0; c < components(tracks[i]); ++c)
       for (uint32_t f = first; f < end; ++f) {
-        const float x = a.track(i)[c * 16 + f], y = b.track(i)[c * 16 + f];
+        const float x = a.value(i, c, f), y = b.value(i, c, f);
         if (std::memcmp(&x, &y, 4) != 0) {
           if (where)
             *where = "track " + std::to_string(i) + " (joint " + std::to_string(tracks[i].joint) + ", sub-track " +
@@ -435,7 +435,7 @@ TEST_CASE("a clip with no animated sub-track decodes and plays its constant pose
   REQUIRE(dec.init(d.view) == Status::Ok);
   BlockBuffer buf;
   buf.reserve(d.view);
-  CHECK(buf.capacity_tracks() == 0);
+  CHECK(buf.tracks() == 0);
   std::vector<uint8_t> none;
   for (uint32_t b = 0; b < d.view.block_count(); ++b) {
     CHECK(dec.decode_block(b, buf) == Status::Ok);
@@ -702,8 +702,11 @@ TEST_CASE("bad arguments to the decoder and samplers") {
   REQUIRE(dec.init(v) == Status::Ok);
   BlockBuffer buf, empty;
   buf.reserve(v);
-  CHECK(buf.capacity_tracks() == v.animated_count());
-  CHECK(buf.bytes() == size_t(v.animated_count()) * 256);
+  CHECK(buf.tracks() == v.animated_count());
+  CHECK(buf.groups() == (v.animated_count() + 7) / 8);
+  CHECK(buf.bytes() == BlockBuffer::bytes_for(v));
+  CHECK(buf.floats().size() == size_t(buf.groups()) * 32 * 16);
+  CHECK(reinterpret_cast<uintptr_t>(buf.floats().data()) % 64 == 0);
   CHECK(buf.block() == BlockBuffer::kNoBlock);
   CHECK_FALSE(buf.holds(0));
 
@@ -713,7 +716,8 @@ TEST_CASE("bad arguments to the decoder and samplers") {
   CHECK(dec.decode_block(0, v.block_bytes(0).first(v.block_bytes(0).size() - 1), buf) == Status::BadArgument);
   CHECK(dec.decode_block(0, empty) == Status::BadArgument);
   CHECK(dec.decode_frames(0, v.block_bytes(0), 0, 0, buf) == Status::BadArgument);
-  CHECK(dec.decode_frames(0, v.block_bytes(0), 0, 3, buf) == Status::BadArgument);
+  CHECK(dec.decode_frames(0, v.block_bytes(0), 0, 17, buf) == Status::BadArgument);
+  CHECK(dec.decode_frames(0, v.block_bytes(0), 3, 14, buf) == Status::BadArgument);
   CHECK(dec.decode_frames(0, v.block_bytes(0), 16, 1, buf) == Status::BadArgument);
   CHECK(dec.decode_frames(0, v.block_bytes(0), 15, 2, buf) == Status::BadArgument);
   CHECK(dec.decode_frames(last, v.block_bytes(last), v.block_frames(last), 1, buf) == Status::BadArgument);

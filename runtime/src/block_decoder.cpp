@@ -1,19 +1,62 @@
 #include <animz/runtime/block_decoder.h>
 #include <animz/runtime/checksum.h>
-#include <animz/runtime/detail/quantize.h>
 
 #include <cstring>
 
 #include "block_kernels.h"
-#include "byte_io.h"
+#include "lane_layout.h"
 
 namespace animz {
 
 using namespace format;
 
+namespace {
+
+// The rows of Decoder's per-lane tables.
+enum SetupWord : uint32_t { kRateBit, kDropBit, kDropMask, kRecordBit, kValid, kSetupWords };
+enum BlockWord : uint32_t { kRate, kDropped, kStride, kPrefix0, kPrefix1, kMask0, kMask1, kMask2, kStart, kBlockWords };
+constexpr uint32_t kSetupFloats = 8;  // clip min and extent of 4 components
+constexpr uint32_t kBlockFloats = 6;  // offset and scale of 3 components
+// The largest block parse() accepts, so that bit positions fit 32 bits; a valid block is far smaller.
+constexpr uint32_t kMaxBlockBytes = 1u << 28;
+
+// The per-block rows as the kernels see them; width = groups x 8.
+kernels::LaneBlock lane_block(uint32_t* words, float* floats, uint8_t* raw, uint32_t width) {
+  return {words + kRate * width,
+          words + kDropped * width,
+          words + kStride * width,
+          {words + kPrefix0 * width, words + kPrefix1 * width},
+          {words + kMask0 * width, words + kMask1 * width, words + kMask2 * width},
+          {floats, floats + 2 * width, floats + 4 * width},
+          {floats + width, floats + 3 * width, floats + 5 * width},
+          words + kStart * width,
+          raw};
+}
+
+}  // namespace
+
+const float* BlockBuffer::rows() const {
+  const auto p = reinterpret_cast<uintptr_t>(data_.data());
+  return reinterpret_cast<const float*>((p + 63) & ~uintptr_t(63));
+}
+
 void BlockBuffer::reserve(const ClipView& clip) {
-  data_.assign(size_t(clip.animated_count()) * kTrackFloats, 0.0f);
+  lanes::Layout l;
+  if (lanes::layout(clip, l) != Status::Ok) l = {};
+  groups_ = l.groups;
+  lane_of_track_ = std::move(l.lane_of_track);
+  data_.assign(lanes::buffer_floats(groups_) + 16, 0.0f);  // 16 more for the 64-byte alignment
   clear();
+}
+
+size_t BlockBuffer::bytes_for(const ClipView& clip) {
+  const uint32_t groups = (clip.animated_count() + lanes::kWidth - 1) / lanes::kWidth;
+  return (lanes::buffer_floats(groups) + 16) * sizeof(float) + size_t(clip.animated_count()) * sizeof(uint32_t);
+}
+
+float BlockBuffer::value(uint32_t track, uint32_t c, uint32_t f) const {
+  if (track >= lane_of_track_.size() || c > 3 || f >= kBlockFrames) return 0.0f;
+  return rows()[lanes::at(groups_, lane_of_track_[track], c, f)];
 }
 
 Isa best_isa() {
@@ -36,35 +79,51 @@ const char* isa_name(Isa isa) {
   return "?";
 }
 
-Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
-  clip_ = &clip;
-  options_ = options;
+Status resolve_isa(Isa requested, Isa& out) {
   const Isa best = best_isa();
-  isa_ = options.isa == Isa::Auto ? best : options.isa;
-  if (isa_ == Isa::Avx2 && best != Isa::Avx2) return Status::BadArgument;
-  if (isa_ == Isa::Sse2 && best == Isa::Scalar) return Status::BadArgument;
-  const uint32_t n = clip.animated_count();
-  tracks_.resize(n);
-  if (Status s = clip.animated_tracks(tracks_); s != Status::Ok) return s;
-  verified_.assign(clip.block_count(), 0);
-  rate_.assign(n, 0);
-  dropped_.assign(n, 0);
-  bit_.assign(n, 0);
-  bits_.assign(size_t(n) * 3, 0);
-  // Per clip: the block header's size and every track's clip range, gathered so parse() reads them in order.
-  uint32_t rotations = 0;
-  for (const AnimatedTrack& t : tracks_) rotations += t.sub_track == kRotation;
-  const uint64_t header_bits = uint64_t(n) * kRateBits + (clip.flags() & kFlagDropLargest ? uint64_t(rotations) * 2 : 0);
-  header_bytes_ = uint32_t((header_bits + 7) / 8);
-  clip_ranges_.assign(size_t(n) * 8, 0.0f);
-  for (uint32_t i = 0; i < n; ++i)
-    for (uint32_t c = 0; c < tracks_[i].range_components; ++c)
-      clip.clip_range(tracks_[i].clip_range + c, clip_ranges_[size_t(i) * 8 + 2 * c], clip_ranges_[size_t(i) * 8 + 2 * c + 1]);
-  affine_.assign(size_t(n) * 6, 0.0f);
+  out = requested == Isa::Auto ? best : requested;
+  if (out == Isa::Avx2 && best != Isa::Avx2) return Status::BadArgument;
+  if (out == Isa::Sse2 && best == Isa::Scalar) return Status::BadArgument;
   return Status::Ok;
 }
 
-// Reads block b's rates and ranges into the per-track state, checking that every sample lies inside the block.
+Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
+  clip_ = &clip;
+  options_ = options;
+  if (Status s = resolve_isa(options.isa, isa_); s != Status::Ok) return s;
+  lanes::Layout l;
+  if (Status s = lanes::layout(clip, l); s != Status::Ok) return s;
+  const uint32_t n = l.lanes, width = l.groups * lanes::kWidth;
+  tracks_ = std::move(l.tracks);
+  lane_of_track_ = std::move(l.lane_of_track);
+  groups_ = l.groups;
+  verified_.assign(clip.block_count(), 0);
+  const bool drop_largest = clip.flags() & kFlagDropLargest;
+  const uint64_t header_bits = uint64_t(n) * kRateBits + (drop_largest ? uint64_t(l.rotations) * 2 : 0);
+  header_bytes_ = uint32_t((header_bits + 7) / 8);
+  setup_words_.assign(size_t(kSetupWords) * width, 0);
+  setup_floats_.assign(size_t(kSetupFloats) * width, 0.0f);
+  block_words_.assign(size_t(kBlockWords) * width, 0);
+  block_floats_.assign(size_t(kBlockFloats) * width, 0.0f);
+  raw_.assign(groups_, 0);
+  for (uint32_t lane = 0; lane < n; ++lane) {
+    const uint32_t i = l.track_of_lane[lane];
+    const AnimatedTrack& t = tracks_[i];
+    uint32_t* w = &setup_words_[lane];
+    w[kRateBit * width] = i * kRateBits;
+    if (t.sub_track == kRotation && drop_largest) {
+      w[kDropBit * width] = n * kRateBits + lane * 2;  // rotations take the first lanes, in file order
+      w[kDropMask * width] = ~0u;
+    }
+    w[kRecordBit * width] = (header_bytes_ + i * kRangeRecordBytes) * 8;
+    w[kValid * width] = ~0u;
+    for (uint32_t c = 0; c < t.range_components; ++c)
+      clip.clip_range(t.clip_range + c, setup_floats_[(2 * c) * width + lane], setup_floats_[(2 * c + 1) * width + lane]);
+  }
+  return Status::Ok;
+}
+
+// Reads block b's rates and ranges into the per-lane state, checking that every sample lies inside the block.
 Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
   if (!clip_ || b >= clip_->block_count()) return Status::BadArgument;
   const BlockRange range = clip_->block_range(b);
@@ -75,115 +134,48 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
     verified_[b] = 1;
   }
   const uint32_t n = uint32_t(tracks_.size());
-  const bool drop_largest = clip_->flags() & kFlagDropLargest;
-  const uint64_t ranges = header_bytes_;
-  uint64_t bit = (ranges + uint64_t(n) * kRangeRecordBytes) * 8;
-  if (bit > uint64_t(bytes.size()) * 8) return Status::Corrupt;
+  if (n == 0) return Status::Ok;
+  const uint64_t first_sample = (uint64_t(header_bytes_) + uint64_t(n) * kRangeRecordBytes) * 8;
+  if (first_sample > uint64_t(bytes.size()) * 8 || bytes.size() >= kMaxBlockBytes) return Status::Corrupt;
+  const uint32_t width = groups_ * lanes::kWidth;
+  const kernels::LaneBlock blk = lane_block(block_words_.data(), block_floats_.data(), raw_.data(), width);
+  const uint32_t* sw = setup_words_.data();
+  const float* sf = setup_floats_.data();
+  const kernels::LaneSetup setup{sw + kRateBit * width, sw + kDropBit * width, sw + kDropMask * width,
+                                 sw + kRecordBit * width, sw + kValid * width,
+                                 {sf, sf + 2 * width, sf + 4 * width, sf + 6 * width},
+                                 {sf + width, sf + 3 * width, sf + 5 * width, sf + 7 * width}};
+  kernels::kernels(isa_).parse({p, uint32_t(bytes.size())}, setup, blk, groups_);
+  if (bytes.size() < 8) std::memset(raw_.data(), 1, raw_.size());  // too small for 8-byte loads
+  // Samples follow in file order, each track's frames one after another.
   const uint32_t frames = clip_->block_frames(b);
-  uint64_t drop_bit = uint64_t(n) * kRateBits;
+  uint64_t bit = first_sample;
   for (uint32_t i = 0; i < n; ++i) {
-    const uint32_t rate = (p[i >> 1] >> ((i & 1u) * 4)) & 0xfu;
-    const AnimatedTrack& t = tracks_[i];
-    uint32_t dropped = 3;
-    if (t.sub_track == kRotation && drop_largest) {
-      dropped = (p[drop_bit >> 3] >> (drop_bit & 7u)) & 3u;  // 2-bit fields never straddle a byte
-      drop_bit += 2;
-    }
-    rate_[i] = uint8_t(rate);
-    dropped_[i] = uint8_t(dropped);
-    bit_[i] = bit;
-    // The clip ranges of the three stored components skip the dropped one.
-    const uint8_t* rec = p + ranges + uint64_t(i) * kRangeRecordBytes;
-    float mn[3], ext[3], width[3];
-    const float* range = &clip_ranges_[size_t(i) * 8];
-    for (uint32_t k = 0; k < 3; ++k) {
-      const uint32_t c = t.range_components == 4 && k >= dropped ? k + 1 : k;
-      mn[k] = range[2 * c];
-      ext[k] = range[2 * c + 1];
-      width[k] = detail::block_extent(ext[k], rec[2 * k + 1]);
-    }
-    uint32_t bits[3] = {32, 32, 32};
-    if (rate == kRateConstant) bits[0] = bits[1] = bits[2] = 0;
-    else if (rate != kRateFloat) detail::component_bits(width, kBitRates[rate], bits);
-    float* affine = &affine_[size_t(i) * 6];
-    for (uint32_t k = 0; k < 3; ++k) {
-      bits_[size_t(i) * 3 + k] = uint8_t(bits[k]);
-      detail::Affine a;
-      if (rate == kRateConstant)
-        a = {detail::dequantize(detail::constant_affine(mn[k], ext[k]), uint32_t(rec[2 * k]) | (uint32_t(rec[2 * k + 1]) << 8)), 0.0f};
-      else if (rate != kRateFloat)
-        a = detail::block_affine(mn[k], ext[k], rec[2 * k], rec[2 * k + 1], bits[k]);
-      affine[2 * k] = a.offset;
-      affine[2 * k + 1] = a.scale;
-    }
-    bit += uint64_t(frames) * (bits[0] + bits[1] + bits[2]);
+    const uint32_t lane = lane_of_track_[i];
+    blk.start[lane] = uint32_t(bit);
+    bit += uint64_t(frames) * blk.stride[lane];
   }
   if (bit > uint64_t(bytes.size()) * 8) return Status::Corrupt;
   return Status::Ok;
 }
 
 Status Decoder::decode_block(uint32_t b, std::span<const std::byte> bytes, BlockBuffer& out) {
-  if (Status s = parse(b, bytes); s != Status::Ok) return s;
-  if (out.capacity_tracks() < tracks_.size()) return Status::BadArgument;
-  const uint32_t frames = clip_->block_frames(b);
-  const kernels::BlockInput in{reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), frames};
-  for (uint32_t i = 0; i < tracks_.size(); ++i) {
-    const kernels::TrackInput t = kernels::TrackInput{{bits_[i * 3], bits_[i * 3 + 1], bits_[i * 3 + 2]}, rate_[i] == kRateConstant, dropped_[i],
-                            tracks_[i].sub_track == kRotation, bit_[i], &affine_[size_t(i) * 6]};
-    float* dst = out.track(i);
-    if (isa_ == Isa::Avx2)
-      kernels::decode_track_avx2(in, t, dst);
-    else if (isa_ == Isa::Sse2)
-      kernels::decode_track_sse2(in, t, dst);
-    else
-      kernels::decode_track_scalar(in, t, 0, frames, dst);
-  }
-  out.block_ = b;
-  out.valid_ = (1u << frames) - 1u;
-  return Status::Ok;
+  return decode_frames(b, bytes, 0, clip_ ? clip_->block_frames(b < clip_->block_count() ? b : 0) : 0, out);
 }
 
 Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint32_t frame, uint32_t count,
                               BlockBuffer& out) {
   if (Status s = parse(b, bytes); s != Status::Ok) return s;
   const uint32_t frames = clip_->block_frames(b);
-  if (count == 0 || count > 2 || frame >= frames || frame + count > frames) return Status::BadArgument;
-  if (out.capacity_tracks() < tracks_.size()) return Status::BadArgument;
-  const auto* p = reinterpret_cast<const uint8_t*>(bytes.data());
-  const uint64_t size = bytes.size();
-  // One or two frames of every track: the generic kernels' per-track setup would cost more than the reads.
-  for (uint32_t i = 0; i < tracks_.size(); ++i) {
-    const uint8_t* bits = &bits_[size_t(i) * 3];
-    const float* affine = &affine_[size_t(i) * 6];
-    const uint32_t stride = uint32_t(bits[0]) + bits[1] + bits[2];
-    const bool rotation = tracks_[i].sub_track == kRotation;
-    const uint32_t dropped = dropped_[i];
-    float* dst = out.track(i);
-    uint64_t at = bit_[i] + uint64_t(frame) * stride;
-    for (uint32_t f = frame; f < frame + count; ++f, at += stride) {
-      float v[3];
-      uint64_t pos = at;
-      for (uint32_t k = 0; k < 3; ++k) {
-        const uint32_t w = bits[k];
-        if (w == 0 || rate_[i] == kRateConstant) {
-          v[k] = affine[2 * k];
-        } else if (w == 32) {
-          const uint32_t u = detail::read_bits(p, size, pos, 32);
-          std::memcpy(&v[k], &u, 4);
-        } else {
-          v[k] = detail::dequantize({affine[2 * k], affine[2 * k + 1]}, detail::read_bits(p, size, pos, w));
-        }
-        pos += w;
-      }
-      const uint32_t s1 = rotation && dropped <= 0 ? 1 : 0, s2 = rotation && dropped <= 1 ? 2 : 1,
-                     s3 = rotation && dropped <= 2 ? 3 : 2;
-      dst[s1 * 16 + f] = v[0];
-      dst[s2 * 16 + f] = v[1];
-      dst[s3 * 16 + f] = v[2];
-      if (rotation) dst[dropped * 16 + f] = detail::rebuild_component(v[0], v[1], v[2]);
-    }
+  if (count == 0 || frame >= frames || count > frames - frame) return Status::BadArgument;
+  if (out.groups_ != groups_ || out.tracks() != tracks_.size()) return Status::BadArgument;
+  if (groups_ > 0) {
+    const uint32_t width = groups_ * lanes::kWidth;
+    const kernels::LaneBlock blk = lane_block(block_words_.data(), block_floats_.data(), raw_.data(), width);
+    kernels::kernels(isa_).decode({reinterpret_cast<const uint8_t*>(bytes.data()), uint32_t(bytes.size())}, blk,
+                                  groups_, frame, frame + count, out.rows());
   }
-  if (out.block_ != b) out.valid_ = 0;
+  if (out.block_ != b || count == frames) out.valid_ = 0;
   out.block_ = b;
   out.valid_ |= ((1u << count) - 1u) << frame;
   return Status::Ok;
@@ -192,7 +184,7 @@ Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint
 Status Decoder::block_rates(uint32_t b, std::span<const std::byte> bytes, std::span<uint8_t> rates) {
   if (rates.size() != tracks_.size()) return Status::BadArgument;
   if (Status s = parse(b, bytes); s != Status::Ok) return s;
-  if (!rates.empty()) std::memcpy(rates.data(), rate_.data(), rates.size());  // no animated track: both are null
+  for (uint32_t i = 0; i < rates.size(); ++i) rates[i] = uint8_t(block_words_[kRate * groups_ * lanes::kWidth + lane_of_track_[i]]);
   return Status::Ok;
 }
 

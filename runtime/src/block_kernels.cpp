@@ -1,145 +1,203 @@
-#include "block_kernels.h"
+// The scalar reference and SSE2 instantiations of kernels.inl, and the choice between instruction sets.
 
-#include <animz/runtime/detail/quantize.h>
-
+#include <bit>
+#include <cmath>
 #include <cstring>
 
 #if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
+#include <emmintrin.h>
 #define ANIMZ_X86 1
 #endif
 
-namespace animz::kernels {
+#define ANIMZ_TARGET
+#include "kernels.inl"
 
+namespace animz::kernels {
 namespace {
 
-inline float bits_to_float(uint32_t u) {
-  float f;
-  std::memcpy(&f, &u, 4);
-  return f;
+// Reads the 32 bits at bit `pos` of a block, clamping the 4-byte load inside it: a sample the load cannot start
+// at lies in the block's last 4 bytes, so the shift takes up the difference (and is 32 only for 0-bit samples).
+inline uint32_t word_at(const uint8_t* p, uint32_t size, uint32_t pos) {
+  const uint32_t byte = std::min(pos >> 3, size - 4), shift = pos - byte * 8;
+  uint32_t w;
+  std::memcpy(&w, p + byte, 4);
+  return shift < 32 ? w >> shift : 0u;
 }
 
-void rebuild_scalar(const TrackInput& t, uint32_t first, uint32_t end, float* dst) {
-  const float* a = dst + slot(t, 0) * 16;
-  const float* b = dst + slot(t, 1) * 16;
-  const float* c = dst + slot(t, 2) * 16;
-  float* w = dst + t.dropped * 16;
-  for (uint32_t f = first; f < end; ++f) w[f] = detail::rebuild_component(a[f], b[f], c[f]);
-}
+inline uint32_t mask_of(uint32_t bits) { return bits >= 32 ? ~0u : (1u << bits) - 1u; }
 
-}  // namespace
-
-void decode_track_scalar(const BlockInput& in, const TrackInput& t, uint32_t first, uint32_t end, float* dst) {
-  const uint64_t step = stride(t);
-  for (uint32_t k = 0; k < 3; ++k) {
-    float* out = dst + slot(t, k) * 16;
-    const detail::Affine a{t.affine[2 * k], t.affine[2 * k + 1]};
-    const uint32_t bits = t.bits[k];
-    const uint64_t start = t.bit + prefix(t, k);
-    if (t.constant || bits == 0) {
-      for (uint32_t f = first; f < end; ++f) out[f] = a.offset;
-    } else if (bits == 32) {
-      for (uint32_t f = first; f < end; ++f) out[f] = bits_to_float(detail::read_bits(in.data, in.size, start + f * step, 32));
-    } else {
-      for (uint32_t f = first; f < end; ++f)
-        out[f] = detail::dequantize(a, detail::read_bits(in.data, in.size, start + f * step, bits));
-    }
+// One lane.
+struct Scalar {
+  static constexpr uint32_t W = 1;
+  static constexpr bool kReadsRaw = false;
+  using F = float;
+  using I = uint32_t;
+  static F loadf(const float* p) { return *p; }
+  static void storef(float* p, F v) { *p = v; }
+  static I loadi(const uint32_t* p) { return *p; }
+  static void storei(uint32_t* p, I v) { *p = v; }
+  static F setf(float v) { return v; }
+  static I seti(uint32_t v) { return v; }
+  static I iota() { return 0; }
+  static F add(F a, F b) { return a + b; }
+  static F sub(F a, F b) { return a - b; }
+  static F mul(F a, F b) { return a * b; }
+  static F div(F a, F b) { return a / b; }
+  static F sqrt(F a) { return std::sqrt(a); }
+  static F maxf(F a, F b) { return a > b ? a : b; }  // as maxps: b when either is NaN
+  static I cmpgtf(F a, F b) { return a > b ? ~0u : 0u; }
+  static F blendf(F a, F b, I m) { return m ? b : a; }
+  static F cvtf(I a) { return float(int32_t(a)); }
+  static F castf(I a) { return std::bit_cast<float>(a); }
+  static I casti(F a) { return std::bit_cast<uint32_t>(a); }
+  static I addi(I a, I b) { return a + b; }
+  static I subi(I a, I b) { return a - b; }
+  static I andi(I a, I b) { return a & b; }
+  static I ori(I a, I b) { return a | b; }
+  template <int N> static I srli(I a) { return a >> N; }
+  static I cmpeqi(I a, I b) { return a == b ? ~0u : 0u; }
+  static I cmpgti(I a, I b) { return int32_t(a) > int32_t(b) ? ~0u : 0u; }
+  static I maxi(I a, I b) { return int32_t(a) > int32_t(b) ? a : b; }
+  static I blendi(I a, I b, I m) { return m ? b : a; }
+  static I masks(I bits) { return mask_of(bits); }
+  static bool any(I m) { return m != 0; }
+  static I extract(const uint8_t* p, uint32_t size, I pos, I mask) { return word_at(p, size, pos) & mask; }
+  // A frame's word holds its three components at bit offsets 0, prefix 0 and prefix 1.
+  struct Split {
+    uint32_t p1, p2;
+  };
+  static Split split_setup(I prefix0, I prefix1) { return {prefix0, prefix1}; }
+  static void split(const BlockBytes&, const uint64_t* w, const Split& s, I q[3]) {
+    q[0] = uint32_t(*w), q[1] = uint32_t(*w >> s.p1), q[2] = uint32_t(*w >> s.p2);
   }
-  if (t.rotation) rebuild_scalar(t, first, end, dst);
-}
+  static void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, uint32_t rotations, uint32_t lanes, F x,
+                      F y, F z, F w) {
+    if (l >= lanes) return;
+    const float v[4] = {x, y, z, w};
+    std::memcpy(pose + offset[l], v, l < rotations ? 16 : 12);
+  }
+};
+
+// One lane whose words are bit positions: each component is read on its own, up to 32 bits at any position,
+// with loads bounded by the block. Raw float32 components (mask ~0) are taken as they are.
+struct ScalarRaw : Scalar {
+  static constexpr bool kReadsRaw = true;
+  static uint32_t read32(const BlockBytes& b, uint32_t pos) {
+    const uint32_t byte = pos >> 3;
+    uint64_t w = 0;
+    if (byte < b.size) std::memcpy(&w, b.data + byte, std::min<uint32_t>(8, b.size - byte));
+    return uint32_t(w >> (pos & 7u));
+  }
+  static void split(const BlockBytes& b, const uint64_t* w, const Split& s, I q[3]) {
+    const uint32_t pos = uint32_t(*w);
+    q[0] = read32(b, pos), q[1] = read32(b, pos + s.p1), q[2] = read32(b, pos + s.p2);
+  }
+};
 
 #ifdef ANIMZ_X86
 
-void decode_track_sse2(const BlockInput& in, const TrackInput& t, float* dst) {
-  if (t.constant || t.bits[0] == 32) return decode_track_scalar(in, t, 0, in.frames, dst);
-  const uint32_t whole = in.frames & ~3u;
-  const uint64_t step = stride(t);
-  for (uint32_t k = 0; k < 3; ++k) {
-    float* out = dst + slot(t, k) * 16;
-    const __m128 offset = _mm_set1_ps(t.affine[2 * k]), scale = _mm_set1_ps(t.affine[2 * k + 1]);
-    const uint32_t bits = t.bits[k];
-    const uint64_t start = t.bit + prefix(t, k);
-    for (uint32_t f = 0; f < whole; f += 4) {
-      int32_t q[4];
-      for (uint32_t l = 0; l < 4; ++l)
-        q[l] = bits ? int32_t(detail::read_bits(in.data, in.size, start + (f + l) * step, bits)) : 0;
-      // Built from registers: a 16-byte reload of four 4-byte stores would stall on store forwarding.
-      const __m128 v = _mm_add_ps(offset, _mm_mul_ps(scale, _mm_cvtepi32_ps(_mm_setr_epi32(q[0], q[1], q[2], q[3]))));
-      _mm_storeu_ps(out + f, v);
-    }
+// Four lanes. SSE2 has no gather, variable shift or 32-bit min/max: those go lane by lane or through masks.
+struct Sse2 {
+  static constexpr uint32_t W = 4;
+  static constexpr bool kReadsRaw = false;
+  using F = __m128;
+  using I = __m128i;
+  static F loadf(const float* p) { return _mm_loadu_ps(p); }
+  static void storef(float* p, F v) { _mm_storeu_ps(p, v); }
+  static I loadi(const uint32_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
+  static void storei(uint32_t* p, I v) { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), v); }
+  static F setf(float v) { return _mm_set1_ps(v); }
+  static I seti(uint32_t v) { return _mm_set1_epi32(int32_t(v)); }
+  static I iota() { return _mm_setr_epi32(0, 1, 2, 3); }
+  static F add(F a, F b) { return _mm_add_ps(a, b); }
+  static F sub(F a, F b) { return _mm_sub_ps(a, b); }
+  static F mul(F a, F b) { return _mm_mul_ps(a, b); }
+  static F div(F a, F b) { return _mm_div_ps(a, b); }
+  static F sqrt(F a) { return _mm_sqrt_ps(a); }
+  static F maxf(F a, F b) { return _mm_max_ps(a, b); }
+  static I cmpgtf(F a, F b) { return _mm_castps_si128(_mm_cmpgt_ps(a, b)); }
+  static F blendf(F a, F b, I m) {
+    const F mf = _mm_castsi128_ps(m);
+    return _mm_or_ps(_mm_and_ps(mf, b), _mm_andnot_ps(mf, a));
   }
-  if (whole < in.frames) decode_track_scalar(in, t, whole, in.frames, dst);  // the tail, rebuilt there too
-  if (!t.rotation) return;
-  const __m128 one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps();
-  const float* a = dst + slot(t, 0) * 16;
-  const float* b = dst + slot(t, 1) * 16;
-  const float* c = dst + slot(t, 2) * 16;
-  float* w = dst + t.dropped * 16;
-  for (uint32_t f = 0; f < whole; f += 4) {
-    const __m128 x = _mm_loadu_ps(a + f), y = _mm_loadu_ps(b + f), z = _mm_loadu_ps(c + f);
-    const __m128 d = _mm_sub_ps(_mm_sub_ps(_mm_sub_ps(one, _mm_mul_ps(x, x)), _mm_mul_ps(y, y)), _mm_mul_ps(z, z));
-    _mm_storeu_ps(w + f, _mm_sqrt_ps(_mm_max_ps(d, zero)));
+  static F cvtf(I a) { return _mm_cvtepi32_ps(a); }
+  static F castf(I a) { return _mm_castsi128_ps(a); }
+  static I casti(F a) { return _mm_castps_si128(a); }
+  static I addi(I a, I b) { return _mm_add_epi32(a, b); }
+  static I subi(I a, I b) { return _mm_sub_epi32(a, b); }
+  static I andi(I a, I b) { return _mm_and_si128(a, b); }
+  static I ori(I a, I b) { return _mm_or_si128(a, b); }
+  template <int N> static I srli(I a) { return _mm_srli_epi32(a, N); }
+  static I cmpeqi(I a, I b) { return _mm_cmpeq_epi32(a, b); }
+  static I cmpgti(I a, I b) { return _mm_cmpgt_epi32(a, b); }
+  static I blendi(I a, I b, I m) { return _mm_or_si128(_mm_and_si128(m, b), _mm_andnot_si128(m, a)); }
+  static I maxi(I a, I b) { return blendi(b, a, cmpgti(a, b)); }
+  static I masks(I bits) {
+    alignas(16) uint32_t x[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(x), bits);
+    return _mm_setr_epi32(int32_t(mask_of(x[0])), int32_t(mask_of(x[1])), int32_t(mask_of(x[2])), int32_t(mask_of(x[3])));
   }
-}
-
-__attribute__((target("avx2"))) void decode_track_avx2(const BlockInput& in, const TrackInput& t, float* dst) {
-  // A 32-bit gather reads 4 bytes at each sample's first byte; the block's last samples fall back to scalar.
-  const uint32_t step = stride(t);
-  const uint64_t last_byte = (t.bit + uint64_t(in.frames) * step) >> 3;
-  if (t.constant || t.bits[0] == 32 || last_byte + 4 > in.size) return decode_track_scalar(in, t, 0, in.frames, dst);
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  const auto* bytes = reinterpret_cast<const int*>(in.data);
-  for (uint32_t k = 0; k < 3; ++k) {
-    float* out = dst + slot(t, k) * 16;
-    const __m256 offset = _mm256_set1_ps(t.affine[2 * k]), scale = _mm256_set1_ps(t.affine[2 * k + 1]);
-    const uint32_t bits = t.bits[k];
-    if (bits == 0) {
-      for (uint32_t f = 0; f < in.frames; ++f) out[f] = t.affine[2 * k];
-      continue;
-    }
-    const __m256i mask = _mm256_set1_epi32(int32_t((1u << bits) - 1u));
-    const int32_t base = int32_t(t.bit + prefix(t, k));  // blocks are far below 2^31 bits
-    for (uint32_t f = 0; f < in.frames; f += 8) {
-      const __m256i frame = _mm256_add_epi32(lane, _mm256_set1_epi32(int32_t(f)));
-      const __m256i pos = _mm256_add_epi32(_mm256_set1_epi32(base), _mm256_mullo_epi32(frame, _mm256_set1_epi32(int32_t(step))));
-      const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(int32_t(in.frames)), frame);
-      const __m256i word = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), bytes, _mm256_srli_epi32(pos, 3), live, 1);
-      const __m256i q = _mm256_and_si256(_mm256_srlv_epi32(word, _mm256_and_si256(pos, _mm256_set1_epi32(7))), mask);
-      const __m256 v = _mm256_add_ps(offset, _mm256_mul_ps(scale, _mm256_cvtepi32_ps(q)));
-      if (f + 8 <= in.frames) {
-        _mm256_storeu_ps(out + f, v);
+  // SSE2 shifts both 64-bit halves by one count, so the split goes lane by lane.
+  struct Split {
+    alignas(16) uint32_t p1[4], p2[4];
+  };
+  static Split split_setup(I prefix0, I prefix1) {
+    Split s;
+    _mm_store_si128(reinterpret_cast<__m128i*>(s.p1), prefix0);
+    _mm_store_si128(reinterpret_cast<__m128i*>(s.p2), prefix1);
+    return s;
+  }
+  static void split(const BlockBytes&, const uint64_t* w, const Split& s, I q[3]) {
+    q[0] = _mm_setr_epi32(int32_t(w[0]), int32_t(w[1]), int32_t(w[2]), int32_t(w[3]));
+    q[1] = _mm_setr_epi32(int32_t(w[0] >> s.p1[0]), int32_t(w[1] >> s.p1[1]), int32_t(w[2] >> s.p1[2]), int32_t(w[3] >> s.p1[3]));
+    q[2] = _mm_setr_epi32(int32_t(w[0] >> s.p2[0]), int32_t(w[1] >> s.p2[1]), int32_t(w[2] >> s.p2[2]), int32_t(w[3] >> s.p2[3]));
+  }
+  static bool any(I m) { return _mm_movemask_epi8(m) != 0; }
+  static I extract(const uint8_t* p, uint32_t size, I pos, I mask) {
+    alignas(16) uint32_t x[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(x), pos);
+    const I w = _mm_setr_epi32(int32_t(word_at(p, size, x[0])), int32_t(word_at(p, size, x[1])),
+                               int32_t(word_at(p, size, x[2])), int32_t(word_at(p, size, x[3])));
+    return _mm_and_si128(w, mask);
+  }
+  static void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, uint32_t rotations, uint32_t lanes, F x,
+                      F y, F z, F w) {
+    _MM_TRANSPOSE4_PS(x, y, z, w);
+    const F q[4] = {x, y, z, w};
+    for (uint32_t i = 0; i < 4 && l + i < lanes; ++i) {
+      float* dst = reinterpret_cast<float*>(pose + offset[l + i]);
+      if (l + i < rotations) {
+        _mm_storeu_ps(dst, q[i]);
       } else {
-        alignas(32) float tmp[8];
-        _mm256_store_ps(tmp, v);
-        std::memcpy(out + f, tmp, (in.frames - f) * sizeof(float));
+        _mm_storel_pi(reinterpret_cast<__m64*>(dst), q[i]);
+        _mm_store_ss(dst + 2, _mm_movehl_ps(q[i], q[i]));
       }
     }
   }
-  if (!t.rotation) return;
-  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
-  const float* a = dst + slot(t, 0) * 16;
-  const float* b = dst + slot(t, 1) * 16;
-  const float* c = dst + slot(t, 2) * 16;
-  float* w = dst + t.dropped * 16;
-  uint32_t f = 0;
-  for (; f + 8 <= in.frames; f += 8) {
-    const __m256 x = _mm256_loadu_ps(a + f), y = _mm256_loadu_ps(b + f), z = _mm256_loadu_ps(c + f);
-    const __m256 d =
-        _mm256_sub_ps(_mm256_sub_ps(_mm256_sub_ps(one, _mm256_mul_ps(x, x)), _mm256_mul_ps(y, y)), _mm256_mul_ps(z, z));
-    _mm256_storeu_ps(w + f, _mm256_sqrt_ps(_mm256_max_ps(d, zero)));
-  }
-  for (; f < in.frames; ++f) w[f] = detail::rebuild_component(a[f], b[f], c[f]);
-}
-
-#else
-
-void decode_track_sse2(const BlockInput& in, const TrackInput& t, float* dst) {
-  decode_track_scalar(in, t, 0, in.frames, dst);
-}
-void decode_track_avx2(const BlockInput& in, const TrackInput& t, float* dst) {
-  decode_track_scalar(in, t, 0, in.frames, dst);
-}
+};
 
 #endif
+
+}  // namespace
+
+void decode_group_raw(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g, uint32_t groups, uint32_t f0,
+                      uint32_t f1, float* rows) {
+  decode_groups<ScalarRaw>(bytes, blk, g, g + 1, groups, f0, f1, rows);
+}
+
+void sample_lane(const float* a, const float* b, float alpha, uint32_t lane, uint32_t rotations, float out[4]) {
+  const SampleArgs args{a, b, alpha, 0, lane + 1, rotations, nullptr, nullptr};
+  blend_lanes<Scalar>(args, lane, out);
+}
+
+const Kernels& kernels(Isa isa) {
+  static constexpr Kernels scalar = kernel_set<Scalar>;
+#ifdef ANIMZ_X86
+  static constexpr Kernels sse2 = kernel_set<Sse2>;
+  if (isa == Isa::Sse2) return sse2;
+  if (isa == Isa::Avx2) return avx2_kernels();
+#endif
+  return scalar;
+}
 
 }  // namespace animz::kernels

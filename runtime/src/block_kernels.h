@@ -1,37 +1,79 @@
-// The inner loops of block decoding: one animated sub-track at a time, scalar, SSE2 and AVX2. All three
-// perform the same float operations in the same order (see detail/quantize.h), so they agree bit for bit.
+// The inner loops of block decoding and pose sampling, over lanes of 8 animated sub-tracks (lane_layout.h),
+// for each instruction set. All perform the same IEEE float operations in the same order on every lane, so
+// they agree bit for bit; kernels.inl holds the one definition they are instantiated from.
 #pragma once
+
+#include <animz/runtime/block_decoder.h>
 
 #include <cstddef>
 #include <cstdint>
 
+namespace animz {
+// The instruction set `requested` resolves to on this CPU (Auto: the best); BadArgument when it cannot run.
+Status resolve_isa(Isa requested, Isa& out);
+}  // namespace animz
+
 namespace animz::kernels {
 
-struct BlockInput {
+// Per lane, from the clip (Decoder::init): groups * 8 entries each, zero for padding lanes.
+struct LaneSetup {
+  const uint32_t* rate_bit;    // bit position of the lane's 4-bit rate in a block
+  const uint32_t* drop_bit;    // bit position of its 2-bit dropped component
+  const uint32_t* drop_mask;   // ~0 for rotations that drop their largest component; the others rebuild w
+  const uint32_t* record_bit;  // bit position of its 6-byte range record
+  const uint32_t* valid;       // ~0 for lanes that hold a track
+  const float* clip_min[4];    // clip range per component (0 past the stored ones)
+  const float* clip_ext[4];
+};
+
+// Per lane, for one block: parse() writes all but start, which follows from every lane's stride in file order.
+struct LaneBlock {
+  uint32_t* rate;       // 4-bit rate index
+  uint32_t* dropped;    // rebuilt component: 0..3, 3 (w) for translations and scales
+  uint32_t* stride;     // bits per frame
+  uint32_t* prefix[2];  // bit offsets of stored components 1 and 2 within a frame
+  uint32_t* mask[3];    // (1 << bits) - 1 per stored component; ~0 for raw float32
+  float* offset[3];     // value = offset + scale * q
+  float* scale[3];
+  uint32_t* start;      // first sample bit
+  uint8_t* raw;         // per group: decode_group_raw reads it (raw float32 lanes, or a block under 8 bytes)
+};
+
+// A block's bytes; size >= 4 (a block holds at least one 6-byte range record).
+struct BlockBytes {
   const uint8_t* data;
-  size_t size;
-  uint32_t frames;
+  uint32_t size;
 };
 
-struct TrackInput {
-  uint32_t bits[3];      // per stored component per frame; 32 = raw float32
-  bool constant;         // one value for the block: affine offsets hold it
-  uint32_t dropped;      // rebuilt rotation component (3 = w), unused for translation and scale
-  bool rotation;
-  uint64_t bit;          // first sample bit
-  const float* affine;   // 3 x (offset, scale)
+struct SampleArgs {
+  const float* a;            // frame_a's rows in its block buffer
+  const float* b;            // frame_b's rows
+  float alpha;               // pose = lerp(a, b, alpha)
+  uint32_t groups, lanes, rotations;
+  const uint32_t* offset;    // per lane: byte offset of its quaternion or vector in the pose
+  std::byte* pose;
 };
 
-// Writes frames [first, end) of the track into dst (4 x 16 floats, component-major).
-void decode_track_scalar(const BlockInput& in, const TrackInput& t, uint32_t first, uint32_t end, float* dst);
-void decode_track_sse2(const BlockInput& in, const TrackInput& t, float* dst);
-void decode_track_avx2(const BlockInput& in, const TrackInput& t, float* dst);
+struct Kernels {
+  // Reads every group's rates, dropped components and ranges into block.
+  void (*parse)(const BlockBytes& bytes, const LaneSetup& setup, const LaneBlock& block, uint32_t groups);
+  // Decodes frames [f0, f1) of every group into rows (a block buffer).
+  void (*decode)(const BlockBytes& bytes, const LaneBlock& block, uint32_t groups, uint32_t f0, uint32_t f1,
+                 float* rows);
+  // Blends and writes every lane's value into the pose.
+  void (*sample)(const SampleArgs& args);
+};
 
-// Bits per frame, and the bit offset of stored component k within a frame.
-inline uint32_t stride(const TrackInput& t) { return t.bits[0] + t.bits[1] + t.bits[2]; }
-inline uint32_t prefix(const TrackInput& t, uint32_t k) { return k == 0 ? 0 : k == 1 ? t.bits[0] : t.bits[0] + t.bits[1]; }
+const Kernels& kernels(Isa isa);
+const Kernels& avx2_kernels();  // block_kernels_avx2.cpp; the scalar ones when the compiler cannot target AVX2
 
-// The component slot that kept component k of a track goes to.
-inline uint32_t slot(const TrackInput& t, uint32_t k) { return t.rotation && k >= t.dropped ? k + 1 : k; }
+// Groups holding raw float32 lanes, and every group of a block under 8 bytes, take this scalar decode, which
+// reads each component on its own with loads bounded by the block.
+void decode_group_raw(const BlockBytes& bytes, const LaneBlock& block, uint32_t g, uint32_t groups, uint32_t f0,
+                         uint32_t f1, float* rows);
+
+// One lane's blended value (4 floats; w unused for vectors), for single-joint sampling: a and b are the rows
+// of frame_a and frame_b; lanes below `rotations` hold rotations.
+void sample_lane(const float* a, const float* b, float alpha, uint32_t lane, uint32_t rotations, float out[4]);
 
 }  // namespace animz::kernels

@@ -5,7 +5,7 @@ namespace animz {
 Status ClipSampler::init(const ClipView& clip, const DecoderOptions& options, std::span<const Transform> rest_pose) {
   if (clip.size() < clip.file_size()) return Status::BadArgument;
   if (Status s = decoder_.init(clip, options); s != Status::Ok) return s;
-  if (Status s = sampler_.init(clip, rest_pose); s != Status::Ok) return s;
+  if (Status s = sampler_.init(clip, rest_pose, options.isa); s != Status::Ok) return s;
   for (BlockBuffer& b : buffers_) b.reserve(clip);
   return Status::Ok;
 }

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
+
+#include "block_kernels.h"
+#include "lane_layout.h"
 
 namespace animz {
 
@@ -38,7 +42,8 @@ SamplePoint locate(uint32_t frame_count, float sample_rate, double t, Looping lo
   return p;
 }
 
-Status Sampler::init(const ClipView& clip, std::span<const Transform> rest_pose) {
+Status Sampler::init(const ClipView& clip, std::span<const Transform> rest_pose, Isa isa) {
+  if (Status s = resolve_isa(isa, isa_); s != Status::Ok) return s;
   const uint32_t n = clip.joint_count();
   if (!rest_pose.empty() && rest_pose.size() != n) return Status::BadArgument;
   base_.assign(n, Transform{});
@@ -52,49 +57,36 @@ Status Sampler::init(const ClipView& clip, std::span<const Transform> rest_pose)
   else if (needs_rest)
     return Status::NoRestPose;
   if (Status s = clip.apply_constants(base_); s != Status::Ok) return s;
-  tracks_.resize(clip.animated_count());
-  if (Status s = clip.animated_tracks(tracks_); s != Status::Ok) return s;
-  joint_tracks_.assign(n, 0);
-  for (uint32_t i = uint32_t(tracks_.size()); i-- > 0;) {
-    const uint32_t j = tracks_[i].joint;
-    joint_tracks_[j] = i | (((joint_tracks_[j] >> 24) + 1) << 24);
+  lanes::Layout l;
+  if (Status s = lanes::layout(clip, l); s != Status::Ok) return s;
+  lanes_ = l.lanes;
+  rotations_ = l.rotations;
+  groups_ = l.groups;
+  offsets_.assign(l.lanes, 0);
+  joint_lanes_.assign(size_t(n) * 3, lanes::kNoTrack);
+  constexpr uint32_t kSubOffset[3] = {offsetof(Transform, rotation), offsetof(Transform, translation),
+                                      offsetof(Transform, scale)};
+  for (uint32_t lane = 0; lane < l.lanes; ++lane) {
+    const AnimatedTrack& t = l.tracks[l.track_of_lane[lane]];
+    offsets_[lane] = uint32_t(t.joint * sizeof(Transform) + kSubOffset[t.sub_track]);
+    joint_lanes_[size_t(t.joint) * 3 + t.sub_track] = lane;
   }
   return Status::Ok;
 }
 
-namespace {
-
-inline void blend(const AnimatedTrack& t, const float* va, const float* vb, uint32_t fa, uint32_t fb, float alpha,
-                  Transform& out) {
-  if (t.sub_track == kRotation) {
-    float ax = va[fa], ay = va[16 + fa], az = va[32 + fa], aw = va[48 + fa];
-    float bx = vb[fb], by = vb[16 + fb], bz = vb[32 + fb], bw = vb[48 + fb];
-    // Shortest path: flip b into a's hemisphere.
-    const float sign = ax * bx + ay * by + az * bz + aw * bw < 0.0f ? -1.0f : 1.0f;
-    bx *= sign, by *= sign, bz *= sign, bw *= sign;
-    const float x = ax + (bx - ax) * alpha, y = ay + (by - ay) * alpha, z = az + (bz - az) * alpha,
-                w = aw + (bw - aw) * alpha;
-    const float inv = 1.0f / std::sqrt(x * x + y * y + z * z + w * w);
-    out.rotation = {x * inv, y * inv, z * inv, w * inv};
-  } else {
-    const Vec3 v{va[fa] + (vb[fb] - va[fa]) * alpha, va[16 + fa] + (vb[16 + fb] - va[16 + fa]) * alpha,
-                 va[32 + fa] + (vb[32 + fb] - va[32 + fa]) * alpha};
-    (t.sub_track == kTranslation ? out.translation : out.scale) = v;
-  }
+bool Sampler::ready(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b) const {
+  return a.groups() == groups_ && b.groups() == groups_ && a.tracks() == lanes_ && b.tracks() == lanes_ &&
+         a.holds(p.frame_a) && b.holds(p.frame_b);
 }
-
-bool ready(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b) {
-  return a.holds(p.frame_a) && b.holds(p.frame_b);
-}
-
-}  // namespace
 
 Status Sampler::sample(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b, std::span<Transform> out) const {
   if (out.size() != base_.size() || !ready(p, a, b)) return Status::BadArgument;
   std::memcpy(out.data(), base_.data(), base_.size() * sizeof(Transform));
-  const uint32_t fa = p.frame_a - a.first_frame(), fb = p.frame_b - b.first_frame();
-  for (uint32_t i = 0; i < tracks_.size(); ++i)
-    blend(tracks_[i], a.track(i), b.track(i), fa, fb, p.alpha, out[tracks_[i].joint]);
+  if (lanes_ == 0) return Status::Ok;
+  const kernels::SampleArgs args{a.row(p.frame_a - a.first_frame()), b.row(p.frame_b - b.first_frame()), p.alpha,
+                                 groups_, lanes_, rotations_, offsets_.data(),
+                                 reinterpret_cast<std::byte*>(out.data())};
+  kernels::kernels(isa_).sample(args);
   return Status::Ok;
 }
 
@@ -102,9 +94,16 @@ Status Sampler::sample_joint(const SamplePoint& p, const BlockBuffer& a, const B
                              Transform& out) const {
   if (joint >= base_.size() || !ready(p, a, b)) return Status::BadArgument;
   out = base_[joint];
-  const uint32_t first = joint_tracks_[joint] & 0xffffffu, count = joint_tracks_[joint] >> 24;
-  const uint32_t fa = p.frame_a - a.first_frame(), fb = p.frame_b - b.first_frame();
-  for (uint32_t i = first; i < first + count; ++i) blend(tracks_[i], a.track(i), b.track(i), fa, fb, p.alpha, out);
+  const float* ra = a.row(p.frame_a - a.first_frame());
+  const float* rb = b.row(p.frame_b - b.first_frame());
+  for (uint32_t s = 0; s < 3; ++s) {
+    const uint32_t lane = joint_lanes_[size_t(joint) * 3 + s];
+    if (lane == lanes::kNoTrack) continue;
+    float v[4];
+    kernels::sample_lane(ra, rb, p.alpha, lane, rotations_, v);
+    if (s == kRotation) out.rotation = {v[0], v[1], v[2], v[3]};
+    else (s == kTranslation ? out.translation : out.scale) = {v[0], v[1], v[2]};
+  }
   return Status::Ok;
 }
 

@@ -171,7 +171,7 @@ Status Streamer::close_clip(StreamClip* clip, StreamError* error) {
 
 uint64_t Streamer::player_bytes(const StreamClip& clip, uint32_t ring_blocks) {
   const ClipView& v = clip.view();
-  return uint64_t(ring_blocks) * v.animated_count() * BlockBuffer::kTrackFloats * sizeof(float) +
+  return uint64_t(ring_blocks) * BlockBuffer::bytes_for(v) +
          uint64_t(v.joint_count()) * sizeof(Transform);
 }
 

@@ -43,7 +43,10 @@ inline bool same_values(std::span<const AnimatedTrack> tracks, const BlockBuffer
   for (uint32_t i = 0; i < tracks.size(); ++i) {
     const uint32_t comps = tracks[i].sub_track == format::kRotation ? 4u : 3u;
     for (uint32_t c = 0; c < comps; ++c)
-      if (std::memcmp(a.track(i) + c * 16 + first, b.track(i) + c * 16 + first, (end - first) * 4) != 0) return false;
+      for (uint32_t f = first; f < end; ++f) {
+        const float x = a.value(i, c, f), y = b.value(i, c, f);
+        if (std::memcmp(&x, &y, 4) != 0) return false;
+      }
   }
   return true;
 }

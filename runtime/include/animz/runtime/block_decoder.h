@@ -9,15 +9,19 @@
 
 namespace animz {
 
-// The decoded frames of one block: for every animated sub-track, 4 components x 16 frames of float32
-// (structure of arrays: all 16 x values, then y, z, w; translations and scales leave w unused).
+// The decoded frames of one block, laid out for SIMD sampling: animated sub-tracks are put in lanes
+// (rotations first, then translations, then scales, each in file order) grouped by 8, and each frame is a row
+// of groups, each group its 8 lanes' x values, then y, z and w (translations and scales leave w unused).
+// docs/runtime.md draws it.
 class BlockBuffer {
  public:
   static constexpr uint32_t kNoBlock = 0xffffffffu;
-  static constexpr uint32_t kTrackFloats = 4 * format::kBlockFrames;
 
-  // Sizes the buffer for a clip: 256 bytes per animated sub-track. The only allocation; do it at setup.
+  // Sizes the buffer for a clip: 512 bytes per group of 8 animated sub-tracks, plus a lane table. The only
+  // allocation; do it at setup.
   void reserve(const ClipView& clip);
+  // Bytes reserve() allocates for a clip.
+  static size_t bytes_for(const ClipView& clip);
   // Marks the buffer empty (keeps its memory).
   void clear() { block_ = kNoBlock; valid_ = 0; }
 
@@ -29,15 +33,26 @@ class BlockBuffer {
     return block_ != kNoBlock && clip_frame >= first_frame() && clip_frame - first_frame() < 16 &&
            ((valid_ >> (clip_frame - first_frame())) & 1u);
   }
-  // The 4 x 16 values of animated sub-track `track` (file order, see ClipView::animated_tracks).
-  const float* track(uint32_t track) const { return data_.data() + size_t(track) * kTrackFloats; }
-  float* track(uint32_t track) { return data_.data() + size_t(track) * kTrackFloats; }
-  size_t capacity_tracks() const { return data_.size() / kTrackFloats; }
-  size_t bytes() const { return data_.size() * sizeof(float); }
+  // Component c (0..3: x, y, z, w) of animated sub-track `track` (file order, see ClipView::animated_tracks)
+  // at frame f of the block. For tools and tests: the sampler reads the rows directly.
+  float value(uint32_t track, uint32_t c, uint32_t f) const;
+  // Animated sub-tracks and lane groups the buffer was reserved for.
+  uint32_t tracks() const { return uint32_t(lane_of_track_.size()); }
+  uint32_t groups() const { return groups_; }
+  // All decoded values in the layout above: 16 rows of groups() x 32 floats. 64-byte aligned.
+  std::span<const float> floats() const { return {rows(), size_t(groups_) * 32 * format::kBlockFrames}; }
+  size_t bytes() const { return data_.size() * sizeof(float) + lane_of_track_.size() * sizeof(uint32_t); }
 
  private:
   friend class Decoder;
+  friend class Sampler;
+  const float* rows() const;
+  float* rows() { return const_cast<float*>(static_cast<const BlockBuffer*>(this)->rows()); }
+  const float* row(uint32_t f) const { return rows() + size_t(f) * groups_ * 32; }
+
   std::vector<float> data_;
+  std::vector<uint32_t> lane_of_track_;
+  uint32_t groups_ = 0;
   uint32_t block_ = kNoBlock;
   uint32_t valid_ = 0;
 };
@@ -62,14 +77,16 @@ class Decoder {
 
   // Decodes every frame of block b from `bytes`, the block's own bytes (ClipView::block_range says where they
   // are in the file). Fails with ChecksumMismatch, Corrupt (rates or sizes impossible) or BadArgument.
-  // Cost: about 1 ns per animated component per frame (AVX2), plus the checksum on first use.
+  // Cost (AVX2): about 0.4 ns per animated sub-track per frame, plus 2 ns per sub-track to read the block's
+  // header, plus the checksum (0.3 ns per byte) on first use.
   Status decode_block(uint32_t b, std::span<const std::byte> bytes, BlockBuffer& out);
   // Same, reading the block from the view, which must hold the whole file.
   Status decode_block(uint32_t b, BlockBuffer& out) { return decode_block(b, clip_->block_bytes(b), out); }
 
-  // Decodes only frames [frame, frame + count) of block b (frame is relative to the block; count 1 or 2),
-  // for seeks and scrubbing: every sample's bit offset follows from the block's rates, so nothing else is
-  // read. Other frames of `out` are marked invalid unless out already holds block b.
+  // Decodes only frames [frame, frame + count) of block b (frame is relative to the block), for seeks and
+  // scrubbing: every sample's bit offset follows from the block's rates, so nothing else is read. Other
+  // frames of `out` are marked invalid unless out already holds block b. Cost: the block header as in
+  // decode_block, plus count frames.
   Status decode_frames(uint32_t b, std::span<const std::byte> bytes, uint32_t frame, uint32_t count, BlockBuffer& out);
 
   // The 4-bit rate index (format::kBitRates) of every animated sub-track in block b, for tools.
@@ -86,14 +103,15 @@ class Decoder {
   DecoderOptions options_;
   Isa isa_ = Isa::Scalar;
   std::vector<AnimatedTrack> tracks_;
-  std::vector<uint8_t> verified_;
-  // Per animated sub-track, filled by parse(): rate index, dropped component, first sample bit, affines.
-  std::vector<uint8_t> rate_, dropped_;
-  std::vector<uint64_t> bit_;
-  std::vector<uint8_t> bits_;  // 3 component widths per sub-track
-  std::vector<float> affine_;  // 3 x (offset, scale) per sub-track
-  std::vector<float> clip_ranges_;  // 4 x (min, extent) per sub-track
+  std::vector<uint32_t> lane_of_track_;
+  uint32_t groups_ = 0;
   uint32_t header_bytes_ = 0;
+  std::vector<uint8_t> verified_;
+  // Per lane, one row of groups x 8 entries per field: the clip's setup (kernels::LaneSetup) and what
+  // parse() reads from a block (kernels::LaneBlock).
+  std::vector<uint32_t> setup_words_, block_words_;
+  std::vector<float> setup_floats_, block_floats_;
+  std::vector<uint8_t> raw_;
 };
 
 }  // namespace animz

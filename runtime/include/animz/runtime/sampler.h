@@ -37,12 +37,14 @@ class Sampler {
  public:
   // Builds the base pose from the clip's constants and rest pose: rest_pose (joint_count transforms, e.g. the
   // engine's bind pose) if given, else the clip's embedded skeleton. Fails with NoRestPose when the clip drops
-  // rest-pose sub-tracks and has neither. Allocates O(joints).
-  Status init(const ClipView& clip, std::span<const Transform> rest_pose = {});
+  // rest-pose sub-tracks and has neither. `isa` picks the blending code (all give the same bits).
+  // Allocates O(joints).
+  Status init(const ClipView& clip, std::span<const Transform> rest_pose = {}, Isa isa = Isa::Auto);
 
   // Writes the pose at p into out (joint_count transforms, local space). `a` must hold frame p.frame_a and `b`
   // frame p.frame_b (pass the same buffer twice when one block holds both); else BadArgument and out is left
-  // untouched. Cost: O(joints), no allocation.
+  // untouched. Cost (AVX2): about 1 ns per joint to copy the base pose plus 1 ns per animated sub-track;
+  // no allocation.
   Status sample(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b, std::span<Transform> out) const;
 
   // One joint only. Cost: O(1).
@@ -52,9 +54,13 @@ class Sampler {
   std::span<const Transform> base_pose() const { return base_; }
 
  private:
+  bool ready(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b) const;
+
   std::vector<Transform> base_;
-  std::vector<AnimatedTrack> tracks_;
-  std::vector<uint32_t> joint_tracks_;  // per joint: first animated track (low 24 bits) and count (high 8)
+  std::vector<uint32_t> offsets_;      // per lane: byte offset of its value in a pose
+  std::vector<uint32_t> joint_lanes_;  // per joint: the lanes of its rotation, translation and scale, or ~0
+  uint32_t lanes_ = 0, rotations_ = 0, groups_ = 0;
+  Isa isa_ = Isa::Scalar;
 };
 
 }  // namespace animz

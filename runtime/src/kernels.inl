@@ -1,0 +1,223 @@
+// The one definition of the block decoder's and sampler's inner loops, over a lane type O: Scalar (1 lane),
+// Sse2 (4) or Avx2 (8), each providing the same small set of operations. Included by block_kernels.cpp and
+// block_kernels_avx2.cpp after they define ANIMZ_TARGET (the instruction set the functions are compiled for)
+// and their lane types. Every instantiation performs the same IEEE operations in the same order on each lane,
+// which is what makes the instruction sets agree bit for bit and match detail/quantize.h, the compressor's
+// scalar form of the same arithmetic. Everything here has internal linkage, so the linker can never hand an
+// AVX2-compiled copy to code running on a CPU without AVX2.
+
+#include <animz/runtime/detail/quantize.h>
+
+#include <cstring>
+
+#include "block_kernels.h"
+#include "lane_layout.h"
+
+namespace animz::kernels {
+namespace {
+
+// Lanes [l, l + O::W) of the block header: rates, dropped component, ranges, bits and affines. Returns whether
+// one of them stores raw float32 samples.
+template <class O>
+ANIMZ_TARGET inline bool parse_lanes(const BlockBytes& bytes, const LaneSetup& s, const LaneBlock& blk, uint32_t l) {
+  using F = typename O::F;
+  using I = typename O::I;
+  const uint8_t* p = bytes.data;
+  const uint32_t size = bytes.size;
+  const I valid = O::loadi(s.valid + l);
+  const I rate = O::andi(O::extract(p, size, O::loadi(s.rate_bit + l), O::seti(15)), valid);
+  const I dropped = O::blendi(O::seti(3), O::extract(p, size, O::loadi(s.drop_bit + l), O::seti(3)),
+                              O::loadi(s.drop_mask + l));
+  // The 6-byte range record as two overlapping little-endian words: bytes 0-3 and 2-5.
+  const I rec = O::loadi(s.record_bit + l);
+  const I lo = O::extract(p, size, rec, O::seti(~0u)), hi = O::extract(p, size, O::addi(rec, O::seti(16)), O::seti(~0u));
+  const I byte = O::seti(0xff);
+  const I min_q[3] = {O::andi(lo, byte), O::andi(O::template srli<16>(lo), byte), O::andi(O::template srli<16>(hi), byte)};
+  const I ext_q[3] = {O::andi(O::template srli<8>(lo), byte), O::template srli<24>(lo), O::template srli<24>(hi)};
+  const I word[3] = {O::andi(lo, O::seti(0xffff)), O::template srli<16>(lo), O::template srli<16>(hi)};
+
+  const I is_constant = O::cmpeqi(rate, O::seti(format::kRateConstant));
+  const I is_raw = O::cmpeqi(rate, O::seti(format::kRateFloat));
+  const I top = O::addi(rate, O::seti(2));  // kBitRates[r] = r + 2 for the quantised rates 1..14
+  const F inv255 = O::setf(detail::kInv255), zero = O::setf(0.0f);
+  F cmin[3], cext[3], bmin[3], bext[3], width[3];
+  for (uint32_t k = 0; k < 3; ++k) {
+    // Stored component k is clip range component k + 1 once past the dropped one.
+    const I next = O::cmpgti(O::seti(k + 1), dropped);
+    cmin[k] = O::blendf(O::loadf(s.clip_min[k] + l), O::loadf(s.clip_min[k + 1] + l), next);
+    cext[k] = O::blendf(O::loadf(s.clip_ext[k] + l), O::loadf(s.clip_ext[k + 1] + l), next);
+    bmin[k] = O::mul(O::cvtf(min_q[k]), inv255);
+    bext[k] = O::mul(O::cvtf(ext_q[k]), inv255);
+    width[k] = O::mul(cext[k], bext[k]);
+  }
+  // detail::component_bits, lane-wise.
+  const I widest = O::casti(O::maxf(width[0], O::maxf(width[1], width[2])));
+  const I mantissa = O::seti(0x7fffffu);
+  I stride = O::seti(0);
+  for (uint32_t k = 0; k < 3; ++k) {
+    const I e = O::casti(width[k]);
+    const I shift = O::addi(O::subi(O::template srli<23>(widest), O::template srli<23>(e)),
+                            O::cmpgti(O::andi(e, mantissa), O::andi(widest, mantissa)));  // minus 1 when true
+    I bits = O::maxi(O::subi(top, O::maxi(shift, O::seti(0))), O::seti(0));
+    bits = O::andi(bits, O::cmpgtf(width[k], zero));
+    bits = O::blendi(O::blendi(bits, O::seti(0), is_constant), O::seti(32), is_raw);
+    // detail::block_affine and detail::constant_affine.
+    const I no_bits = O::cmpeqi(bits, O::seti(0));
+    const F constant = O::add(cmin[k], O::mul(O::mul(cext[k], O::setf(detail::kInv65535)), O::cvtf(word[k])));
+    const F middle = O::add(cmin[k], O::mul(cext[k], O::add(bmin[k], O::mul(bext[k], O::setf(0.5f)))));
+    const F low = O::add(cmin[k], O::mul(cext[k], bmin[k]));
+    // 1 / (2^bits - 1) divided out: the same correctly rounded quotient as detail::kInverseLevels. The
+    // divisor is kept non-zero so that no lane raises a division-by-zero exception an engine may trap.
+    const I mask = O::masks(bits);
+    const F levels = O::cvtf(O::blendi(mask, O::seti(1), no_bits));
+    const F scale = O::mul(O::mul(cext[k], bext[k]), O::div(O::setf(1.0f), levels));
+    O::storef(blk.offset[k] + l, O::blendf(O::blendf(low, middle, no_bits), constant, is_constant));
+    O::storef(blk.scale[k] + l, O::blendf(scale, zero, no_bits));
+    O::storei(blk.mask[k] + l, mask);
+    if (k < 2) O::storei(blk.prefix[k] + l, O::addi(stride, bits));
+    stride = O::addi(stride, bits);
+  }
+  O::storei(blk.rate + l, rate);
+  O::storei(blk.dropped + l, dropped);
+  O::storei(blk.stride + l, stride);
+  return O::any(is_raw);
+}
+
+// One word per lane and frame, filled by decode_group: the 64 bits from the frame's first sample bit, or for
+// lanes read by ScalarRaw, that bit position.
+using Words = uint64_t[format::kBlockFrames][lanes::kWidth];
+
+// Frames [f0, f1) of lanes [sub, sub + O::W) of group g: split each word into its three components,
+// dequantise, rebuild the dropped component, and write component-major rows.
+template <class O>
+ANIMZ_TARGET inline void decode_lanes(const BlockBytes& bytes, const LaneBlock& blk, const Words& words, uint32_t g,
+                                      uint32_t groups, uint32_t sub, uint32_t f0, uint32_t f1, float* rows) {
+  using F = typename O::F;
+  using I = typename O::I;
+  const uint32_t l = g * lanes::kWidth + sub;
+  const typename O::Split split = O::split_setup(O::loadi(blk.prefix[0] + l), O::loadi(blk.prefix[1] + l));
+  I mask[3];
+  F offset[3], scale[3];
+  for (uint32_t k = 0; k < 3; ++k) {
+    mask[k] = O::loadi(blk.mask[k] + l);
+    offset[k] = O::loadf(blk.offset[k] + l);
+    scale[k] = O::loadf(blk.scale[k] + l);
+  }
+  const I dropped = O::loadi(blk.dropped + l);
+  const I d0 = O::cmpeqi(dropped, O::seti(0)), d1 = O::cmpeqi(dropped, O::seti(1)), d2 = O::cmpeqi(dropped, O::seti(2)),
+          d3 = O::cmpeqi(dropped, O::seti(3)), d01 = O::ori(d0, d1);
+  const F one = O::setf(1.0f), zero = O::setf(0.0f);
+  float* row = rows + (size_t(f0) * groups + g) * lanes::kRowFloats + sub;
+  for (uint32_t f = f0; f < f1; ++f, row += size_t(groups) * lanes::kRowFloats) {
+    I q[3];
+    O::split(bytes, &words[f][sub], split, q);
+    F v[3];
+    for (uint32_t k = 0; k < 3; ++k) {
+      q[k] = O::andi(q[k], mask[k]);
+      v[k] = O::add(offset[k], O::mul(scale[k], O::cvtf(q[k])));
+      if constexpr (O::kReadsRaw) v[k] = O::blendf(v[k], O::castf(q[k]), O::cmpeqi(mask[k], O::seti(~0u)));
+    }
+    // detail::rebuild_component: the dropped component is the largest, hence non-negative.
+    const F d = O::sqrt(O::maxf(O::sub(O::sub(O::sub(one, O::mul(v[0], v[0])), O::mul(v[1], v[1])), O::mul(v[2], v[2])), zero));
+    O::storef(row, O::blendf(v[0], d, d0));
+    O::storef(row + lanes::kWidth, O::blendf(O::blendf(v[1], d, d1), v[0], d0));
+    O::storef(row + 2 * lanes::kWidth, O::blendf(O::blendf(v[2], d, d2), v[1], d01));
+    O::storef(row + 3 * lanes::kWidth, O::blendf(v[2], d, d3));
+  }
+}
+
+// Groups decoded together: their words are all read before any is split, so that the split's wide loads
+// come long after the narrow stores that wrote them (a load the store buffer cannot forward waits for them).
+inline constexpr uint32_t kChunkGroups = 4;
+
+// Frames [f0, f1) of groups [g0, g1), at most kChunkGroups. The words are read lane by lane with plain loads,
+// faster here than gathers: one 8-byte load per lane and frame covers all three components, at most 48 bits
+// past a shift of at most 7. A load that would pass the block's end is moved back inside it and the shift
+// grows to match (it reaches 64 only for a lane with no bits). Lanes storing raw float32 (up to 96 bits a
+// frame) take ScalarRaw, which reads each component on its own.
+template <class O>
+ANIMZ_TARGET void decode_groups(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g0, uint32_t g1, uint32_t groups,
+                                uint32_t f0, uint32_t f1, float* rows) {
+  alignas(32) Words words[kChunkGroups];
+  const uint32_t last = bytes.size - 8;  // blocks under 8 bytes are all ScalarRaw's
+  for (uint32_t g = g0; g < g1; ++g)
+    for (uint32_t i = 0; i < lanes::kWidth; ++i) {
+      const uint32_t l = g * lanes::kWidth + i, stride = blk.stride[l];
+      uint32_t pos = blk.start[l] + f0 * stride;
+      for (uint32_t f = f0; f < f1; ++f, pos += stride) {
+        if constexpr (O::kReadsRaw) {
+          words[g - g0][f][i] = pos;
+        } else {
+          const uint32_t byte = (pos >> 3) < last ? (pos >> 3) : last, shift = pos - byte * 8;
+          uint64_t w;
+          std::memcpy(&w, bytes.data + byte, 8);
+          words[g - g0][f][i] = shift < 64 ? w >> shift : 0;
+        }
+      }
+    }
+  for (uint32_t g = g0; g < g1; ++g)
+    for (uint32_t sub = 0; sub < lanes::kWidth; sub += O::W)
+      decode_lanes<O>(bytes, blk, words[g - g0], g, groups, sub, f0, f1, rows);
+}
+
+// Lanes [l, l + O::W) of a pose: nlerp on the shortest path for rotations, lerp for vectors (w unused).
+template <class O>
+ANIMZ_TARGET inline void blend_lanes(const SampleArgs& a, uint32_t l, typename O::F out[4]) {
+  using F = typename O::F;
+  using I = typename O::I;
+  const size_t at = size_t(l / lanes::kWidth) * lanes::kRowFloats + l % lanes::kWidth;
+  const float* ra = a.a + at;
+  const float* rb = a.b + at;
+  const F ax = O::loadf(ra), ay = O::loadf(ra + 8), az = O::loadf(ra + 16), aw = O::loadf(ra + 24);
+  F bx = O::loadf(rb), by = O::loadf(rb + 8), bz = O::loadf(rb + 16), bw = O::loadf(rb + 24);
+  const I rotation = O::cmpgti(O::seti(a.rotations), O::addi(O::iota(), O::seti(l)));
+  const F dot = O::add(O::add(O::add(O::mul(ax, bx), O::mul(ay, by)), O::mul(az, bz)), O::mul(aw, bw));
+  const F one = O::setf(1.0f), alpha = O::setf(a.alpha);
+  const F sign = O::blendf(one, O::setf(-1.0f), O::andi(rotation, O::cmpgtf(O::setf(0.0f), dot)));
+  bx = O::mul(bx, sign), by = O::mul(by, sign), bz = O::mul(bz, sign), bw = O::mul(bw, sign);
+  const F x = O::add(ax, O::mul(O::sub(bx, ax), alpha)), y = O::add(ay, O::mul(O::sub(by, ay), alpha)),
+          z = O::add(az, O::mul(O::sub(bz, az), alpha)), w = O::add(aw, O::mul(O::sub(bw, aw), alpha));
+  const F length2 = O::add(O::add(O::add(O::mul(x, x), O::mul(y, y)), O::mul(z, z)), O::mul(w, w));
+  const F inv = O::blendf(one, O::div(one, O::sqrt(length2)), rotation);
+  out[0] = O::mul(x, inv), out[1] = O::mul(y, inv), out[2] = O::mul(z, inv), out[3] = O::mul(w, inv);
+}
+
+template <class O>
+ANIMZ_TARGET void parse_all(const BlockBytes& bytes, const LaneSetup& setup, const LaneBlock& blk, uint32_t groups) {
+  for (uint32_t g = 0; g < groups; ++g) {
+    bool raw = false;
+    for (uint32_t sub = 0; sub < lanes::kWidth; sub += O::W) raw |= parse_lanes<O>(bytes, setup, blk, g * lanes::kWidth + sub);
+    blk.raw[g] = raw;
+  }
+}
+
+template <class O>
+ANIMZ_TARGET void decode_all(const BlockBytes& bytes, const LaneBlock& blk, uint32_t groups, uint32_t f0, uint32_t f1,
+                             float* rows) {
+  for (uint32_t g = 0; g < groups;) {
+    if (blk.raw[g]) {
+      decode_group_raw(bytes, blk, g, groups, f0, f1, rows);
+      ++g;
+      continue;
+    }
+    uint32_t end = g + 1;
+    while (end < groups && end - g < kChunkGroups && !blk.raw[end]) ++end;
+    decode_groups<O>(bytes, blk, g, end, groups, f0, f1, rows);
+    g = end;
+  }
+}
+
+template <class O>
+ANIMZ_TARGET void sample_all(const SampleArgs& a) {
+  for (uint32_t l = 0; l < a.lanes; l += O::W) {
+    typename O::F v[4];
+    blend_lanes<O>(a, l, v);
+    O::scatter(a.pose, a.offset, l, a.rotations, a.lanes, v[0], v[1], v[2], v[3]);
+  }
+}
+
+template <class O>
+constexpr Kernels kernel_set{&parse_all<O>, &decode_all<O>, &sample_all<O>};
+
+}  // namespace
+}  // namespace animz::kernels
