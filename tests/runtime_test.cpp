@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <algorithm>
 #include <cstring>
 #include <limits>
 #include <new>
@@ -134,23 +135,25 @@ struct Reference {
   std::vector<Transform> frame(uint32_t f) const { return pose({f, f, 0.0f}); }
 };
 
-// Compresses a clip into d and opens it.
+// Compresses a clip into d and opens it (with the clip's rest pose when the file leaves out the skeleton).
 void compress_into(Decoded& d, const Clip& clip, const CompressSettings& settings = {},
                    CompressStats* stats = nullptr) {
   d.bytes = compress(clip, settings, stats);
-  open_decoded(d);
+  open_decoded(d, {}, settings.embed_skeleton ? std::span<const Transform>{} : std::span<const Transform>(clip.skeleton.rest));
 }
 
 // The checks of "decoded poses match bit for bit" on one clip: every ISA against the scalar decoder, every
 // decode_frames window against decode_block, ClipSampler playback against the reference, and the compressor's
 // own measurement against ours.
-void check_bit_exact(const Clip& clip) {
+void check_bit_exact(const Clip& clip, const CompressSettings& settings = {}) {
   CAPTURE(clip.name);
   Decoded d;
   CompressStats stats;
-  compress_into(d, clip, {}, &stats);
+  compress_into(d, clip, settings, &stats);
   const ClipView& view = d.view;
-  const Reference ref(view);
+  const std::span<const Transform> rest =
+      settings.embed_skeleton ? std::span<const Transform>{} : std::span<const Transform>(clip.skeleton.rest);
+  const Reference ref(view, rest);
   std::vector<std::string> bad;
   std::string where;
 
@@ -188,6 +191,21 @@ void check_bit_exact(const Clip& clip) {
         if (!same_frames(ref.tracks, ref.blocks[b], buf, f, f + count, &where))
           bad.push_back("decode_frames block " + std::to_string(b) + " frame " + std::to_string(f) + ": " + where);
       }
+  }
+
+  // The sampler's blend on every ISA equals the reference's (the default ISA) at every frame and midpoint.
+  for (Isa isa : supported_isas()) {
+    Sampler sampler;
+    REQUIRE(sampler.init(view, rest, isa) == Status::Ok);
+    std::vector<Transform> out(view.joint_count());
+    for (uint32_t step = 0; step < 2 * view.frame_count(); ++step) {
+      const SamplePoint p = locate(view.frame_count(), view.sample_rate(), step * 0.5 / view.sample_rate(), Looping::Wrap);
+      REQUIRE(sampler.sample(p, ref.blocks[p.frame_a / 16], ref.blocks[p.frame_b / 16], out) == Status::Ok);
+      if (!same_bits(out, ref.pose(p))) {
+        bad.push_back(std::string("Sampler on ") + isa_name(isa) + " at step " + std::to_string(step));
+        break;
+      }
+    }
   }
 
   // ClipSampler playback (and seek) equals the reference at every frame and midpoint.
@@ -266,13 +284,54 @@ TEST_CASE("bit-exact decoding: DropW, page-aligned and extreme-threshold files")
       }
     }
   }
-  // At 0.001 mm most tracks need the widest rates, up to raw float32.
+  // At 0.001 mm most tracks need the widest rates, up to raw float32, which the decoders read on their own path.
   Clip fine = base;
   for (JointError& e : fine.joint_error) e.threshold = 1e-6f;
   check_bit_exact(fine);
+  {
+    Decoded d;
+    compress_into(d, fine);
+    Decoder dec;
+    REQUIRE(dec.init(d.view) == Status::Ok);
+    std::vector<uint8_t> rates(d.view.animated_count());
+    uint32_t raw = 0;
+    for (uint32_t b = 0; b < d.view.block_count(); ++b) {
+      REQUIRE(dec.block_rates(b, d.view.block_bytes(b), rates) == Status::Ok);
+      raw += uint32_t(std::count(rates.begin(), rates.end(), uint8_t(format::kRateFloat)));
+    }
+    CHECK(raw > 0);
+  }
   Clip coarse = base;
   for (JointError& e : coarse.joint_error) e.threshold = 0.01f;
   check_bit_exact(coarse);
+}
+
+TEST_CASE("bit-exact decoding: a 7-byte block, a lane group of one track, and groups of mixed kinds") {
+  // One joint turning once per block and holding still within it: every block is its 1-byte header and one
+  // 6-byte range record, padded to 8 bytes.
+  const Clip cmu = frames(clip_of(kBvh0101), 0, 48);
+  Clip steps = first_joints(cmu, 1);
+  for (uint32_t f = 0; f < steps.frame_count; ++f) {
+    steps.at(f, 0) = cmu.at(f / 16 * 16, 0);
+    steps.at(f, 0).translation = cmu.at(0, 0).translation;
+  }
+  // Without the skeleton section the last block ends the file unpadded: 7 bytes, too small for the 8-byte
+  // loads of the fast paths, which must not read past it.
+  CompressSettings bare;
+  bare.embed_skeleton = false;
+  {
+    Decoded d;
+    compress_into(d, steps, bare);
+    REQUIRE(d.view.animated_count() == 1);
+    CHECK(d.view.block_range(d.view.block_count() - 1).size == 7);
+  }
+  check_bit_exact(steps, bare);
+  check_bit_exact(steps);
+
+  // The CMU root moves and turns: its rotation and translation share a lane group.
+  check_bit_exact(first_joints(cmu, 1));
+  // 17 joints: rotations past the first group, and the root translation after them in the third.
+  check_bit_exact(first_joints(cmu, 17));
 }
 
 TEST_CASE("locate: clamping, NaN and infinities") {

@@ -20,7 +20,12 @@ constexpr uint32_t kBlockFloats = 6;  // offset and scale of 3 components
 // The largest block parse() accepts, so that bit positions fit 32 bits; a valid block is far smaller.
 constexpr uint32_t kMaxBlockBytes = 1u << 28;
 
-// The per-block rows as the kernels see them; width = groups x 8.
+// Entries per row of the per-lane tables.
+uint32_t table_width(uint32_t groups) {
+  return (groups * lanes::kWidth + lanes::kParseWidth - 1) / lanes::kParseWidth * lanes::kParseWidth;
+}
+
+// The per-block rows as the kernels see them; width = table_width(groups).
 kernels::LaneBlock lane_block(uint32_t* words, float* floats, uint8_t* raw, uint32_t width) {
   return {words + kRate * width,
           words + kDropped * width,
@@ -93,7 +98,7 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
   if (Status s = resolve_isa(options.isa, isa_); s != Status::Ok) return s;
   lanes::Layout l;
   if (Status s = lanes::layout(clip, l); s != Status::Ok) return s;
-  const uint32_t n = l.lanes, width = l.groups * lanes::kWidth;
+  const uint32_t n = l.lanes, width = table_width(l.groups);
   tracks_ = std::move(l.tracks);
   lane_of_track_ = std::move(l.lane_of_track);
   groups_ = l.groups;
@@ -137,7 +142,7 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
   if (n == 0) return Status::Ok;
   const uint64_t first_sample = (uint64_t(header_bytes_) + uint64_t(n) * kRangeRecordBytes) * 8;
   if (first_sample > uint64_t(bytes.size()) * 8 || bytes.size() >= kMaxBlockBytes) return Status::Corrupt;
-  const uint32_t width = groups_ * lanes::kWidth;
+  const uint32_t width = table_width(groups_);
   const kernels::LaneBlock blk = lane_block(block_words_.data(), block_floats_.data(), raw_.data(), width);
   const uint32_t* sw = setup_words_.data();
   const float* sf = setup_floats_.data();
@@ -170,7 +175,7 @@ Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint
   if (count == 0 || frame >= frames || count > frames - frame) return Status::BadArgument;
   if (out.groups_ != groups_ || out.tracks() != tracks_.size()) return Status::BadArgument;
   if (groups_ > 0) {
-    const uint32_t width = groups_ * lanes::kWidth;
+    const uint32_t width = table_width(groups_);
     const kernels::LaneBlock blk = lane_block(block_words_.data(), block_floats_.data(), raw_.data(), width);
     kernels::kernels(isa_).decode({reinterpret_cast<const uint8_t*>(bytes.data()), uint32_t(bytes.size())}, blk,
                                   groups_, frame, frame + count, out.rows());
@@ -184,7 +189,7 @@ Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint
 Status Decoder::block_rates(uint32_t b, std::span<const std::byte> bytes, std::span<uint8_t> rates) {
   if (rates.size() != tracks_.size()) return Status::BadArgument;
   if (Status s = parse(b, bytes); s != Status::Ok) return s;
-  for (uint32_t i = 0; i < rates.size(); ++i) rates[i] = uint8_t(block_words_[kRate * groups_ * lanes::kWidth + lane_of_track_[i]]);
+  for (uint32_t i = 0; i < rates.size(); ++i) rates[i] = uint8_t(block_words_[kRate * table_width(groups_) + lane_of_track_[i]]);
   return Status::Ok;
 }
 

@@ -15,13 +15,22 @@
 namespace animz::kernels {
 namespace {
 
-// Reads the 32 bits at bit `pos` of a block, clamping the 4-byte load inside it: a sample the load cannot start
-// at lies in the block's last 4 bytes, so the shift takes up the difference (and is 32 only for 0-bit samples).
+// Reads the 32 bits at bit `pos` of a block, clamping the 4-byte load inside it: a field the load cannot start
+// at lies in the block's last 4 bytes, so the shift takes up the difference.
 inline uint32_t word_at(const uint8_t* p, uint32_t size, uint32_t pos) {
   const uint32_t byte = std::min(pos >> 3, size - 4), shift = pos - byte * 8;
   uint32_t w;
   std::memcpy(&w, p + byte, 4);
   return shift < 32 ? w >> shift : 0u;
+}
+
+// The 64 bits at bit `pos` of a block of at least 8 bytes, the load clamped inside it in the same way; the
+// shift reaches 64 only for a lane with no bits.
+inline uint64_t frame_word(const uint8_t* p, uint32_t size, uint32_t pos) {
+  const uint32_t byte = std::min(pos >> 3, size - 8), shift = pos - byte * 8;
+  uint64_t w;
+  std::memcpy(&w, p + byte, 8);
+  return shift < 64 ? w >> shift : 0u;
 }
 
 inline uint32_t mask_of(uint32_t bits) { return bits >= 32 ? ~0u : (1u << bits) - 1u; }
@@ -63,12 +72,14 @@ struct Scalar {
   static bool any(I m) { return m != 0; }
   static I extract(const uint8_t* p, uint32_t size, I pos, I mask) { return word_at(p, size, pos) & mask; }
   // A frame's word holds its three components at bit offsets 0, prefix 0 and prefix 1.
+  using Words = uint64_t;
+  static Words words(const BlockBytes& b, I pos) { return frame_word(b.data, b.size, pos); }
   struct Split {
     uint32_t p1, p2;
   };
   static Split split_setup(I prefix0, I prefix1) { return {prefix0, prefix1}; }
-  static void split(const BlockBytes&, const uint64_t* w, const Split& s, I q[3]) {
-    q[0] = uint32_t(*w), q[1] = uint32_t(*w >> s.p1), q[2] = uint32_t(*w >> s.p2);
+  static void split(const BlockBytes&, Words w, const Split& s, I q[3]) {
+    q[0] = uint32_t(w), q[1] = uint32_t(w >> s.p1), q[2] = uint32_t(w >> s.p2);
   }
   static void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, uint32_t rotations, uint32_t lanes, F x,
                       F y, F z, F w) {
@@ -82,14 +93,15 @@ struct Scalar {
 // with loads bounded by the block. Raw float32 components (mask ~0) are taken as they are.
 struct ScalarRaw : Scalar {
   static constexpr bool kReadsRaw = true;
+  using Words = uint32_t;
+  static Words words(const BlockBytes&, I pos) { return pos; }
   static uint32_t read32(const BlockBytes& b, uint32_t pos) {
     const uint32_t byte = pos >> 3;
     uint64_t w = 0;
     if (byte < b.size) std::memcpy(&w, b.data + byte, std::min<uint32_t>(8, b.size - byte));
     return uint32_t(w >> (pos & 7u));
   }
-  static void split(const BlockBytes& b, const uint64_t* w, const Split& s, I q[3]) {
-    const uint32_t pos = uint32_t(*w);
+  static void split(const BlockBytes& b, Words pos, const Split& s, I q[3]) {
     q[0] = read32(b, pos), q[1] = read32(b, pos + s.p1), q[2] = read32(b, pos + s.p2);
   }
 };
@@ -138,6 +150,15 @@ struct Sse2 {
     return _mm_setr_epi32(int32_t(mask_of(x[0])), int32_t(mask_of(x[1])), int32_t(mask_of(x[2])), int32_t(mask_of(x[3])));
   }
   // SSE2 shifts both 64-bit halves by one count, so the split goes lane by lane.
+  struct Words {
+    uint64_t w[4];
+  };
+  static Words words(const BlockBytes& b, I pos) {
+    alignas(16) uint32_t x[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(x), pos);
+    return {{frame_word(b.data, b.size, x[0]), frame_word(b.data, b.size, x[1]), frame_word(b.data, b.size, x[2]),
+             frame_word(b.data, b.size, x[3])}};
+  }
   struct Split {
     alignas(16) uint32_t p1[4], p2[4];
   };
@@ -147,7 +168,8 @@ struct Sse2 {
     _mm_store_si128(reinterpret_cast<__m128i*>(s.p2), prefix1);
     return s;
   }
-  static void split(const BlockBytes&, const uint64_t* w, const Split& s, I q[3]) {
+  static void split(const BlockBytes&, const Words& words, const Split& s, I q[3]) {
+    const uint64_t* w = words.w;
     q[0] = _mm_setr_epi32(int32_t(w[0]), int32_t(w[1]), int32_t(w[2]), int32_t(w[3]));
     q[1] = _mm_setr_epi32(int32_t(w[0] >> s.p1[0]), int32_t(w[1] >> s.p1[1]), int32_t(w[2] >> s.p1[2]), int32_t(w[3] >> s.p1[3]));
     q[2] = _mm_setr_epi32(int32_t(w[0] >> s.p2[0]), int32_t(w[1] >> s.p2[1]), int32_t(w[2] >> s.p2[2]), int32_t(w[3] >> s.p2[3]));
@@ -182,7 +204,7 @@ struct Sse2 {
 
 void decode_group_raw(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g, uint32_t groups, uint32_t f0,
                       uint32_t f1, float* rows) {
-  decode_groups<ScalarRaw>(bytes, blk, g, g + 1, groups, f0, f1, rows);
+  decode_group<ScalarRaw>(bytes, blk, g, groups, f0, f1, rows);
 }
 
 void sample_lane(const float* a, const float* b, float alpha, uint32_t lane, uint32_t rotations, float out[4]) {

@@ -67,7 +67,24 @@ struct Avx2 {
     const I one = _mm256_set1_epi32(1);
     return _mm256_sub_epi32(_mm256_sllv_epi32(one, bits), one);
   }
-  // The words of 8 lanes as two halves of four 64-bit lanes, shifted per lane and packed back to 32 bits.
+  // The words of 8 lanes as two halves of four 64-bit lanes: plain 8-byte loads (gathers are slower here),
+  // clamped as frame_word() in block_kernels.cpp does (srlv gives 0 for a shift of 64).
+  struct Words {
+    I lo, hi;
+  };
+  AVX2 Words words(const BlockBytes& b, I pos) {
+    const I byte = _mm256_min_epu32(_mm256_srli_epi32(pos, 3), _mm256_set1_epi32(int32_t(b.size - 8)));
+    const I shift = _mm256_sub_epi32(pos, _mm256_slli_epi32(byte, 3));
+    alignas(32) uint32_t at[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(at), byte);
+    uint64_t w[8];
+    for (uint32_t i = 0; i < 8; ++i) std::memcpy(&w[i], b.data + at[i], 8);
+    const I lo = _mm256_setr_epi64x(int64_t(w[0]), int64_t(w[1]), int64_t(w[2]), int64_t(w[3]));
+    const I hi = _mm256_setr_epi64x(int64_t(w[4]), int64_t(w[5]), int64_t(w[6]), int64_t(w[7]));
+    return {_mm256_srlv_epi64(lo, _mm256_cvtepu32_epi64(_mm256_castsi256_si128(shift))),
+            _mm256_srlv_epi64(hi, _mm256_cvtepu32_epi64(_mm256_extracti128_si256(shift, 1)))};
+  }
+  // Shifted per lane and packed back to 32 bits.
   struct Split {
     I p1_lo, p1_hi, p2_lo, p2_hi;
   };
@@ -79,8 +96,8 @@ struct Avx2 {
     const I even = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);
     return _mm256_blend_epi32(_mm256_permutevar8x32_epi32(lo, even), _mm256_permutevar8x32_epi32(hi, even), 0xf0);
   }
-  AVX2 void split(const BlockBytes&, const uint64_t* w, const Split& s, I q[3]) {
-    const I lo = _mm256_load_si256(reinterpret_cast<const __m256i*>(w)), hi = _mm256_load_si256(reinterpret_cast<const __m256i*>(w + 4));
+  AVX2 void split(const BlockBytes&, const Words& w, const Split& s, I q[3]) {
+    const I lo = w.lo, hi = w.hi;
     q[0] = pack(lo, hi);
     q[1] = pack(_mm256_srlv_epi64(lo, s.p1_lo), _mm256_srlv_epi64(hi, s.p1_hi));
     q[2] = pack(_mm256_srlv_epi64(lo, s.p2_lo), _mm256_srlv_epi64(hi, s.p2_hi));

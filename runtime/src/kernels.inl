@@ -16,6 +16,49 @@
 namespace animz::kernels {
 namespace {
 
+// Two lane vectors side by side. Parsing a block header is a long chain of dependent operations per lane;
+// going through two vectors op by op interleaves two independent chains, which the CPU overlaps.
+template <class O>
+struct Pair {
+  static constexpr uint32_t W = 2 * O::W;
+  struct F {
+    typename O::F a, b;
+  };
+  struct I {
+    typename O::I a, b;
+  };
+  ANIMZ_TARGET static F loadf(const float* p) { return {O::loadf(p), O::loadf(p + O::W)}; }
+  ANIMZ_TARGET static void storef(float* p, F v) { O::storef(p, v.a), O::storef(p + O::W, v.b); }
+  ANIMZ_TARGET static I loadi(const uint32_t* p) { return {O::loadi(p), O::loadi(p + O::W)}; }
+  ANIMZ_TARGET static void storei(uint32_t* p, I v) { O::storei(p, v.a), O::storei(p + O::W, v.b); }
+  ANIMZ_TARGET static F setf(float v) { return {O::setf(v), O::setf(v)}; }
+  ANIMZ_TARGET static I seti(uint32_t v) { return {O::seti(v), O::seti(v)}; }
+  ANIMZ_TARGET static F add(F x, F y) { return {O::add(x.a, y.a), O::add(x.b, y.b)}; }
+  ANIMZ_TARGET static F mul(F x, F y) { return {O::mul(x.a, y.a), O::mul(x.b, y.b)}; }
+  ANIMZ_TARGET static F div(F x, F y) { return {O::div(x.a, y.a), O::div(x.b, y.b)}; }
+  ANIMZ_TARGET static F maxf(F x, F y) { return {O::maxf(x.a, y.a), O::maxf(x.b, y.b)}; }
+  ANIMZ_TARGET static I cmpgtf(F x, F y) { return {O::cmpgtf(x.a, y.a), O::cmpgtf(x.b, y.b)}; }
+  ANIMZ_TARGET static F blendf(F x, F y, I m) { return {O::blendf(x.a, y.a, m.a), O::blendf(x.b, y.b, m.b)}; }
+  ANIMZ_TARGET static F cvtf(I x) { return {O::cvtf(x.a), O::cvtf(x.b)}; }
+  ANIMZ_TARGET static I casti(F x) { return {O::casti(x.a), O::casti(x.b)}; }
+  ANIMZ_TARGET static I addi(I x, I y) { return {O::addi(x.a, y.a), O::addi(x.b, y.b)}; }
+  ANIMZ_TARGET static I subi(I x, I y) { return {O::subi(x.a, y.a), O::subi(x.b, y.b)}; }
+  ANIMZ_TARGET static I andi(I x, I y) { return {O::andi(x.a, y.a), O::andi(x.b, y.b)}; }
+  template <int N>
+  ANIMZ_TARGET static I srli(I x) {
+    return {O::template srli<N>(x.a), O::template srli<N>(x.b)};
+  }
+  ANIMZ_TARGET static I cmpeqi(I x, I y) { return {O::cmpeqi(x.a, y.a), O::cmpeqi(x.b, y.b)}; }
+  ANIMZ_TARGET static I cmpgti(I x, I y) { return {O::cmpgti(x.a, y.a), O::cmpgti(x.b, y.b)}; }
+  ANIMZ_TARGET static I maxi(I x, I y) { return {O::maxi(x.a, y.a), O::maxi(x.b, y.b)}; }
+  ANIMZ_TARGET static I blendi(I x, I y, I m) { return {O::blendi(x.a, y.a, m.a), O::blendi(x.b, y.b, m.b)}; }
+  ANIMZ_TARGET static I masks(I bits) { return {O::masks(bits.a), O::masks(bits.b)}; }
+  ANIMZ_TARGET static bool any(I m) { return O::any(m.a) || O::any(m.b); }
+  ANIMZ_TARGET static I extract(const uint8_t* p, uint32_t size, I pos, I mask) {
+    return {O::extract(p, size, pos.a, mask.a), O::extract(p, size, pos.b, mask.b)};
+  }
+};
+
 // Lanes [l, l + O::W) of the block header: rates, dropped component, ranges, bits and affines. Returns whether
 // one of them stores raw float32 samples.
 template <class O>
@@ -83,19 +126,20 @@ ANIMZ_TARGET inline bool parse_lanes(const BlockBytes& bytes, const LaneSetup& s
   return O::any(is_raw);
 }
 
-// One word per lane and frame, filled by decode_group: the 64 bits from the frame's first sample bit, or for
-// lanes read by ScalarRaw, that bit position.
-using Words = uint64_t[format::kBlockFrames][lanes::kWidth];
-
-// Frames [f0, f1) of lanes [sub, sub + O::W) of group g: split each word into its three components,
-// dequantise, rebuild the dropped component, and write component-major rows.
+// Frames [f0, f1) of lanes [sub, sub + O::W) of group g: read each lane's word for the frame (O::words: the
+// 64 bits from its first sample bit, which hold all three components, at most 48 bits past a shift of at most
+// 7; ScalarRaw reads each component on its own instead), split it into the components, dequantise, rebuild
+// the dropped component, and write component-major rows.
 template <class O>
-ANIMZ_TARGET inline void decode_lanes(const BlockBytes& bytes, const LaneBlock& blk, const Words& words, uint32_t g,
-                                      uint32_t groups, uint32_t sub, uint32_t f0, uint32_t f1, float* rows) {
+ANIMZ_TARGET inline void decode_lanes(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g, uint32_t groups,
+                                      uint32_t sub, uint32_t f0, uint32_t f1, float* rows) {
   using F = typename O::F;
   using I = typename O::I;
   const uint32_t l = g * lanes::kWidth + sub;
   const typename O::Split split = O::split_setup(O::loadi(blk.prefix[0] + l), O::loadi(blk.prefix[1] + l));
+  const I stride = O::loadi(blk.stride + l);
+  I pos = O::loadi(blk.start + l);
+  for (uint32_t f = 0; f < f0; ++f) pos = O::addi(pos, stride);
   I mask[3];
   F offset[3], scale[3];
   for (uint32_t k = 0; k < 3; ++k) {
@@ -110,7 +154,8 @@ ANIMZ_TARGET inline void decode_lanes(const BlockBytes& bytes, const LaneBlock& 
   float* row = rows + (size_t(f0) * groups + g) * lanes::kRowFloats + sub;
   for (uint32_t f = f0; f < f1; ++f, row += size_t(groups) * lanes::kRowFloats) {
     I q[3];
-    O::split(bytes, &words[f][sub], split, q);
+    O::split(bytes, O::words(bytes, pos), split, q);
+    pos = O::addi(pos, stride);
     F v[3];
     for (uint32_t k = 0; k < 3; ++k) {
       q[k] = O::andi(q[k], mask[k]);
@@ -126,38 +171,10 @@ ANIMZ_TARGET inline void decode_lanes(const BlockBytes& bytes, const LaneBlock& 
   }
 }
 
-// Groups decoded together: their words are all read before any is split, so that the split's wide loads
-// come long after the narrow stores that wrote them (a load the store buffer cannot forward waits for them).
-inline constexpr uint32_t kChunkGroups = 4;
-
-// Frames [f0, f1) of groups [g0, g1), at most kChunkGroups. The words are read lane by lane with plain loads,
-// faster here than gathers: one 8-byte load per lane and frame covers all three components, at most 48 bits
-// past a shift of at most 7. A load that would pass the block's end is moved back inside it and the shift
-// grows to match (it reaches 64 only for a lane with no bits). Lanes storing raw float32 (up to 96 bits a
-// frame) take ScalarRaw, which reads each component on its own.
 template <class O>
-ANIMZ_TARGET void decode_groups(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g0, uint32_t g1, uint32_t groups,
-                                uint32_t f0, uint32_t f1, float* rows) {
-  alignas(32) Words words[kChunkGroups];
-  const uint32_t last = bytes.size - 8;  // blocks under 8 bytes are all ScalarRaw's
-  for (uint32_t g = g0; g < g1; ++g)
-    for (uint32_t i = 0; i < lanes::kWidth; ++i) {
-      const uint32_t l = g * lanes::kWidth + i, stride = blk.stride[l];
-      uint32_t pos = blk.start[l] + f0 * stride;
-      for (uint32_t f = f0; f < f1; ++f, pos += stride) {
-        if constexpr (O::kReadsRaw) {
-          words[g - g0][f][i] = pos;
-        } else {
-          const uint32_t byte = (pos >> 3) < last ? (pos >> 3) : last, shift = pos - byte * 8;
-          uint64_t w;
-          std::memcpy(&w, bytes.data + byte, 8);
-          words[g - g0][f][i] = shift < 64 ? w >> shift : 0;
-        }
-      }
-    }
-  for (uint32_t g = g0; g < g1; ++g)
-    for (uint32_t sub = 0; sub < lanes::kWidth; sub += O::W)
-      decode_lanes<O>(bytes, blk, words[g - g0], g, groups, sub, f0, f1, rows);
+ANIMZ_TARGET void decode_group(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g, uint32_t groups, uint32_t f0,
+                               uint32_t f1, float* rows) {
+  for (uint32_t sub = 0; sub < lanes::kWidth; sub += O::W) decode_lanes<O>(bytes, blk, g, groups, sub, f0, f1, rows);
 }
 
 // Lanes [l, l + O::W) of a pose: nlerp on the shortest path for rotations, lerp for vectors (w unused).
@@ -182,28 +199,25 @@ ANIMZ_TARGET inline void blend_lanes(const SampleArgs& a, uint32_t l, typename O
   out[0] = O::mul(x, inv), out[1] = O::mul(y, inv), out[2] = O::mul(z, inv), out[3] = O::mul(w, inv);
 }
 
+// The lane tables hold a multiple of 16 lanes (lanes::kParseWidth), so a pair may run past the last group.
 template <class O>
 ANIMZ_TARGET void parse_all(const BlockBytes& bytes, const LaneSetup& setup, const LaneBlock& blk, uint32_t groups) {
-  for (uint32_t g = 0; g < groups; ++g) {
-    bool raw = false;
-    for (uint32_t sub = 0; sub < lanes::kWidth; sub += O::W) raw |= parse_lanes<O>(bytes, setup, blk, g * lanes::kWidth + sub);
-    blk.raw[g] = raw;
+  using P = Pair<O>;
+  for (uint32_t g = 0; g < groups; ++g) blk.raw[g] = 0;
+  for (uint32_t l = 0; l < groups * lanes::kWidth; l += P::W) {
+    if (!parse_lanes<P>(bytes, setup, blk, l)) continue;
+    for (uint32_t g = l / lanes::kWidth; g < groups && g * lanes::kWidth < l + P::W; ++g) blk.raw[g] = 1;
   }
 }
 
 template <class O>
 ANIMZ_TARGET void decode_all(const BlockBytes& bytes, const LaneBlock& blk, uint32_t groups, uint32_t f0, uint32_t f1,
                              float* rows) {
-  for (uint32_t g = 0; g < groups;) {
-    if (blk.raw[g]) {
+  for (uint32_t g = 0; g < groups; ++g) {
+    if (blk.raw[g])
       decode_group_raw(bytes, blk, g, groups, f0, f1, rows);
-      ++g;
-      continue;
-    }
-    uint32_t end = g + 1;
-    while (end < groups && end - g < kChunkGroups && !blk.raw[end]) ++end;
-    decode_groups<O>(bytes, blk, g, end, groups, f0, f1, rows);
-    g = end;
+    else
+      decode_group<O>(bytes, blk, g, groups, f0, f1, rows);
   }
 }
 

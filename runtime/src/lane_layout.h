@@ -14,6 +14,8 @@ namespace animz::lanes {
 inline constexpr uint32_t kWidth = 8;                 // lanes per group
 inline constexpr uint32_t kRowFloats = 4 * kWidth;    // one frame of one group: x, y, z, w of 8 lanes
 inline constexpr uint32_t kNoTrack = 0xffffffffu;
+// The decoder's per-lane tables round the lane count up to this, as block headers are parsed 16 lanes at a time.
+inline constexpr uint32_t kParseWidth = 16;
 
 struct Layout {
   uint32_t lanes = 0;      // animated sub-tracks
