@@ -7,7 +7,7 @@
 //                  decode included, divided by the number of poses. Also a pass at 60 Hz display times.
 //   seek           ClipSampler::seek at random times (fixed seed): random access, ns per pose.
 //   random sample  ClipSampler::sample at the same random times (whole-block decodes), for comparison.
-//   joint          ClipSampler::sample_joint, one joint per call, forward and at random times.
+//   joint          one joint per call: ClipSampler::sample_joint forward, ClipSampler::seek_joint at random times.
 // Each figure is a median pass (--budget-ms of passes per figure): every pass is timed in pieces of tens of
 // microseconds, and the figure sums each piece's median over the passes (bench_common.h, measure_passes), so a
 // pass interrupted by the scheduler does not count its wait. The 10th percentile stands beside it: on a loaded
@@ -250,7 +250,8 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
     auto random = [&](uint32_t c) {
       uint32_t first, end;
       seek_range(c, first, end);
-      for (uint32_t i = first; i < end; ++i) sample_joint(times[i], joints[i], out);
+      for (uint32_t i = first; i < end; ++i)
+        check(sampler.seek_joint(times[i], Looping::Clamp, joints[i], out), label + ": seek_joint");
       g_sink = g_sink + out.rotation.w;
       return end - first;
     };
@@ -325,7 +326,7 @@ void print_clip(const Prepared& pc, const ClipResult& r) {
   row("random seek(): ns/pose", kSeek, acl.random_ns);
   row("random sample() (whole blocks): ns/pose", kRandomSample, NAN);
   row("sample_joint() forward: ns/joint", kJointForward, NAN);
-  row("sample_joint() random: ns/joint", kJointRandom, NAN);
+  row("seek_joint() random: ns/joint", kJointRandom, NAN);
   if (r.retried)
     std::printf("\nClipSampler returned BadArgument (retried) on %" PRIu64 " of %" PRIu64
                 " sample/sample_joint calls: the block-buffer eviction bug is back (docs/performance.md).\n",

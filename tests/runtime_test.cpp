@@ -531,7 +531,7 @@ TEST_CASE("ClipSampler: a 1-frame clip holds its one pose at any time") {
       }
 }
 
-TEST_CASE("ClipSampler: sample_joint equals that joint of sample, and seek equals sample") {
+TEST_CASE("ClipSampler: sample_joint and seek_joint equal that joint of sample, and seek equals sample") {
   Decoded d;
   compress_into(d, short_clip(40));
   const ClipView& v = d.view;
@@ -542,9 +542,11 @@ TEST_CASE("ClipSampler: sample_joint equals that joint of sample, and seek equal
     for (Looping l : {Looping::Clamp, Looping::Wrap}) {
       REQUIRE(d.sampler.sample(t, l, Rounding::None, pose) == Status::Ok);
       for (uint32_t j = 0; j < v.joint_count(); ++j) {
-        Transform one;
+        Transform one, sought_one;
         REQUIRE(d.sampler.sample_joint(t, l, j, one) == Status::Ok);
+        REQUIRE(d.sampler.seek_joint(t, l, j, sought_one) == Status::Ok);
         if (!same_bits(one, pose[j])) bad.push_back("sample_joint " + std::to_string(j) + " at " + std::to_string(t));
+        if (!same_bits(sought_one, pose[j])) bad.push_back("seek_joint " + std::to_string(j) + " at " + std::to_string(t));
       }
       for (Rounding r : {Rounding::None, Rounding::Floor, Rounding::Ceil, Rounding::Nearest}) {
         REQUIRE(d.sampler.sample(t, l, r, pose) == Status::Ok);
@@ -650,6 +652,8 @@ TEST_CASE("no allocation in decode or sample after init") {
       for (uint32_t j = 0; j < n; ++j) {
         failures += d.sampler.sample_joint(t, Looping::Wrap, j, one) != Status::Ok;
         sink += one.scale.z;
+        failures += d.sampler.seek_joint(t, Looping::Wrap, j, one) != Status::Ok;
+        sink += one.rotation.w;
       }
       const SamplePoint p = locate(v.frame_count(), v.sample_rate(), t, Looping::Wrap);
       sink += p.alpha;
@@ -821,6 +825,22 @@ TEST_CASE("bad arguments to the decoder and samplers") {
   CHECK(s.sample_joint({20, 20, 0.0f}, buf, buf, 0, one) == Status::BadArgument);
   CHECK(s.sample_joint({3, 4, 0.5f}, buf, buf, n - 1, one) == Status::Ok);
   CHECK(same_bits(one, pose[n - 1]));
+  // sample_block: frames outside the block, not neighbours, another clip's decoder, wrong spans and joints.
+  std::vector<Transform> direct(n);
+  CHECK(s.sample_block(dec, 0, v.block_bytes(0), {3, 4, 0.5f}, direct) == Status::Ok);
+  CHECK(same_bits(direct, pose));
+  CHECK(s.sample_block_joint(dec, 0, v.block_bytes(0), {3, 4, 0.5f}, n - 1, one) == Status::Ok);
+  CHECK(same_bits(one, pose[n - 1]));
+  CHECK(s.sample_block(dec, 1, v.block_bytes(1), {3, 4, 0.5f}, direct) == Status::BadArgument);
+  CHECK(s.sample_block(dec, 0, v.block_bytes(0), {15, 16, 0.5f}, direct) == Status::BadArgument);
+  CHECK(s.sample_block(dec, 0, v.block_bytes(0), {3, 5, 0.5f}, direct) == Status::BadArgument);
+  CHECK(s.sample_block(dec, 0, v.block_bytes(0), {4, 3, 0.5f}, direct) == Status::BadArgument);
+  CHECK(s.sample_block(dec, v.block_count(), v.block_bytes(0), {3, 4, 0.5f}, direct) == Status::BadArgument);
+  CHECK(s.sample_block(dec, 0, v.block_bytes(1), {3, 4, 0.5f}, direct) != Status::Ok);
+  CHECK(s.sample_block(dec, 0, v.block_bytes(0), {3, 4, 0.5f}, wrong) == Status::BadArgument);
+  CHECK(s.sample_block_joint(dec, 0, v.block_bytes(0), {3, 4, 0.5f}, n, one) == Status::BadArgument);
+  Decoder unbound;
+  CHECK(s.sample_block(unbound, 0, v.block_bytes(0), {3, 4, 0.5f}, direct) == Status::BadArgument);
   // A buffer with only some frames decoded holds only those.
   REQUIRE(dec.decode_frames(1, v.block_bytes(1), 4, 2, buf) == Status::Ok);
   CHECK(buf.holds(20));

@@ -26,7 +26,7 @@ uint32_t table_width(uint32_t groups) {
 }
 
 // The per-block rows as the kernels see them; width = table_width(groups).
-kernels::LaneBlock lane_block(uint32_t* words, float* floats, uint8_t* raw, uint32_t width) {
+kernels::LaneBlock lane_rows(uint32_t* words, float* floats, uint8_t* raw, uint32_t width) {
   return {words + kRate * width,
           words + kDropped * width,
           words + kStride * width,
@@ -128,6 +128,10 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
   return Status::Ok;
 }
 
+kernels::LaneBlock Decoder::lane_block() {
+  return lane_rows(block_words_.data(), block_floats_.data(), raw_.data(), table_width(groups_));
+}
+
 // Reads block b's rates and ranges into the per-lane state, checking that every sample lies inside the block.
 Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
   if (!clip_ || b >= clip_->block_count()) return Status::BadArgument;
@@ -143,7 +147,7 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
   const uint64_t first_sample = (uint64_t(header_bytes_) + uint64_t(n) * kRangeRecordBytes) * 8;
   if (first_sample > uint64_t(bytes.size()) * 8 || bytes.size() >= kMaxBlockBytes) return Status::Corrupt;
   const uint32_t width = table_width(groups_);
-  const kernels::LaneBlock blk = lane_block(block_words_.data(), block_floats_.data(), raw_.data(), width);
+  const kernels::LaneBlock blk = lane_block();
   const uint32_t* sw = setup_words_.data();
   const float* sf = setup_floats_.data();
   const kernels::LaneSetup setup{sw + kRateBit * width, sw + kDropBit * width, sw + kDropMask * width,
@@ -175,8 +179,7 @@ Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint
   if (count == 0 || frame >= frames || count > frames - frame) return Status::BadArgument;
   if (out.groups_ != groups_ || out.tracks() != tracks_.size()) return Status::BadArgument;
   if (groups_ > 0) {
-    const uint32_t width = table_width(groups_);
-    const kernels::LaneBlock blk = lane_block(block_words_.data(), block_floats_.data(), raw_.data(), width);
+    const kernels::LaneBlock blk = lane_block();
     kernels::kernels(isa_).decode({reinterpret_cast<const uint8_t*>(bytes.data()), uint32_t(bytes.size())}, blk,
                                   groups_, frame, frame + count, out.rows());
   }

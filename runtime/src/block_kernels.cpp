@@ -207,6 +207,21 @@ void decode_group_raw(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g,
   decode_group<ScalarRaw>(bytes, blk, g, groups, f0, f1, rows);
 }
 
+void seek_group_raw(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t g, uint32_t fa,
+                    uint32_t fb) {
+  seek_group<ScalarRaw>(bytes, blk, args, g, fa, fb);
+}
+
+void seek_lane(const BlockBytes& bytes, const LaneBlock& blk, uint32_t lane, uint32_t fa, uint32_t fb, float alpha,
+               uint32_t rotations, float out[4]) {
+  const LaneState<ScalarRaw> st = lane_state<ScalarRaw>(blk, lane);
+  const uint32_t pos = frame_bit(st, fa);
+  float a[4], b[4];
+  frame_value(bytes, st, pos, a);
+  frame_value(bytes, st, fb == fa ? pos : pos + st.stride, b);
+  blend<ScalarRaw>(a, b, alpha, lane, rotations, out);
+}
+
 void sample_lane(const float* a, const float* b, float alpha, uint32_t lane, uint32_t rotations, float out[4]) {
   const SampleArgs args{a, b, alpha, 0, lane + 1, rotations, nullptr, nullptr};
   blend_lanes<Scalar>(args, lane, out);

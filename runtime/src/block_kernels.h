@@ -62,6 +62,9 @@ struct Kernels {
                  float* rows);
   // Blends and writes every lane's value into the pose.
   void (*sample)(const SampleArgs& args);
+  // Decodes frames fa and fb (fb is fa or fa + 1) of a parsed block and blends them straight into the pose;
+  // args.a and args.b are unused.
+  void (*seek)(const BlockBytes& bytes, const LaneBlock& block, const SampleArgs& args, uint32_t fa, uint32_t fb);
 };
 
 const Kernels& kernels(Isa isa);
@@ -71,6 +74,13 @@ const Kernels& avx2_kernels();  // block_kernels_avx2.cpp; the scalar ones when 
 // reads each component on its own with loads bounded by the block.
 void decode_group_raw(const BlockBytes& bytes, const LaneBlock& block, uint32_t g, uint32_t groups, uint32_t f0,
                          uint32_t f1, float* rows);
+
+void seek_group_raw(const BlockBytes& bytes, const LaneBlock& block, const SampleArgs& args, uint32_t g, uint32_t fa,
+                    uint32_t fb);
+// One lane of Kernels::seek, for single-joint seeks: its value (4 floats, w unused for vectors) at frames fa
+// and fb blended by alpha; lanes below `rotations` hold rotations.
+void seek_lane(const BlockBytes& bytes, const LaneBlock& block, uint32_t lane, uint32_t fa, uint32_t fb, float alpha,
+               uint32_t rotations, float out[4]);
 
 // One lane's blended value (4 floats; w unused for vectors), for single-joint sampling: a and b are the rows
 // of frame_a and frame_b; lanes below `rotations` hold rotations.

@@ -49,17 +49,23 @@ Status ClipSampler::sample_joint(double t, Looping looping, uint32_t joint, Tran
 Status ClipSampler::seek(double t, Looping looping, Rounding rounding, std::span<Transform> out) {
   const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping, rounding);
   const uint32_t ba = p.frame_a / format::kBlockFrames, bb = p.frame_b / format::kBlockFrames;
-  const uint32_t fa = p.frame_a - ba * format::kBlockFrames, fb = p.frame_b - bb * format::kBlockFrames;
+  if (ba == bb && p.frame_b >= p.frame_a) return sampler_.sample_block(decoder_, ba, clip().block_bytes(ba), p, out);
+  // The two frames lie in neighbouring blocks (or, wrapping, the last and the first): one frame of each.
   Status s;
-  if (ba == bb && fb >= fa) {  // fb is fa or fa + 1
-    if ((s = decoder_.decode_frames(ba, clip().block_bytes(ba), fa, fb - fa + 1, buffers_[0])) != Status::Ok) return s;
-    return sampler_.sample(p, buffers_[0], buffers_[0], out);
-  }
+  const uint32_t fa = p.frame_a - ba * format::kBlockFrames, fb = p.frame_b - bb * format::kBlockFrames;
   buffers_[0].clear();
   buffers_[1].clear();
   if ((s = decoder_.decode_frames(ba, clip().block_bytes(ba), fa, 1, buffers_[0])) != Status::Ok) return s;
   if ((s = decoder_.decode_frames(bb, clip().block_bytes(bb), fb, 1, buffers_[1])) != Status::Ok) return s;
   return sampler_.sample(p, buffers_[0], buffers_[1], out);
+}
+
+Status ClipSampler::seek_joint(double t, Looping looping, uint32_t joint, Transform& out) {
+  const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping);
+  const uint32_t ba = p.frame_a / format::kBlockFrames, bb = p.frame_b / format::kBlockFrames;
+  if (ba == bb && p.frame_b >= p.frame_a)
+    return sampler_.sample_block_joint(decoder_, ba, clip().block_bytes(ba), p, joint, out);
+  return sample_joint(t, looping, joint, out);
 }
 
 }  // namespace animz

@@ -126,48 +126,77 @@ ANIMZ_TARGET inline bool parse_lanes(const BlockBytes& bytes, const LaneSetup& s
   return O::any(is_raw);
 }
 
-// Frames [f0, f1) of lanes [sub, sub + O::W) of group g: read each lane's word for the frame (O::words: the
-// 64 bits from its first sample bit, which hold all three components, at most 48 bits past a shift of at most
-// 7; ScalarRaw reads each component on its own instead), split it into the components, dequantise, rebuild
-// the dropped component, and write component-major rows.
+// What decoding lanes [l, l + O::W) of a parsed block needs, loaded once for all the frames it decodes.
+template <class O>
+struct LaneState {
+  typename O::Split split;
+  typename O::I stride, start, mask[3];
+  typename O::F offset[3], scale[3];
+  typename O::I d0, d1, d2, d3, d01;  // dropped component 0, 1, 2, 3, and 0 or 1
+};
+
+template <class O>
+ANIMZ_TARGET inline LaneState<O> lane_state(const LaneBlock& blk, uint32_t l) {
+  LaneState<O> st;
+  st.split = O::split_setup(O::loadi(blk.prefix[0] + l), O::loadi(blk.prefix[1] + l));
+  st.stride = O::loadi(blk.stride + l);
+  st.start = O::loadi(blk.start + l);
+  for (uint32_t k = 0; k < 3; ++k) {
+    st.mask[k] = O::loadi(blk.mask[k] + l);
+    st.offset[k] = O::loadf(blk.offset[k] + l);
+    st.scale[k] = O::loadf(blk.scale[k] + l);
+  }
+  const typename O::I dropped = O::loadi(blk.dropped + l);
+  st.d0 = O::cmpeqi(dropped, O::seti(0)), st.d1 = O::cmpeqi(dropped, O::seti(1));
+  st.d2 = O::cmpeqi(dropped, O::seti(2)), st.d3 = O::cmpeqi(dropped, O::seti(3));
+  st.d01 = O::ori(st.d0, st.d1);
+  return st;
+}
+
+// The first sample bit of frame f.
+template <class O>
+ANIMZ_TARGET inline typename O::I frame_bit(const LaneState<O>& st, uint32_t f) {
+  typename O::I pos = st.start;
+  for (uint32_t i = 0; i < f; ++i) pos = O::addi(pos, st.stride);
+  return pos;
+}
+
+// One frame of the lanes, from its first sample bit: read the lane's word (O::words: the 64 bits from that
+// bit, which hold all three components, at most 48 bits past a shift of at most 7; ScalarRaw reads each
+// component on its own instead), split it into the components, dequantise and rebuild the dropped one.
+template <class O>
+ANIMZ_TARGET inline void frame_value(const BlockBytes& bytes, const LaneState<O>& st, typename O::I pos,
+                                     typename O::F out[4]) {
+  using F = typename O::F;
+  typename O::I q[3];
+  O::split(bytes, O::words(bytes, pos), st.split, q);
+  F v[3];
+  for (uint32_t k = 0; k < 3; ++k) {
+    q[k] = O::andi(q[k], st.mask[k]);
+    v[k] = O::add(st.offset[k], O::mul(st.scale[k], O::cvtf(q[k])));
+    if constexpr (O::kReadsRaw) v[k] = O::blendf(v[k], O::castf(q[k]), O::cmpeqi(st.mask[k], O::seti(~0u)));
+  }
+  // detail::rebuild_component: the dropped component is the largest, hence non-negative.
+  const F d = O::sqrt(O::maxf(
+      O::sub(O::sub(O::sub(O::setf(1.0f), O::mul(v[0], v[0])), O::mul(v[1], v[1])), O::mul(v[2], v[2])), O::setf(0.0f)));
+  out[0] = O::blendf(v[0], d, st.d0);
+  out[1] = O::blendf(O::blendf(v[1], d, st.d1), v[0], st.d0);
+  out[2] = O::blendf(O::blendf(v[2], d, st.d2), v[1], st.d01);
+  out[3] = O::blendf(v[2], d, st.d3);
+}
+
+// Frames [f0, f1) of lanes [sub, sub + O::W) of group g, written as component-major rows.
 template <class O>
 ANIMZ_TARGET inline void decode_lanes(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g, uint32_t groups,
                                       uint32_t sub, uint32_t f0, uint32_t f1, float* rows) {
-  using F = typename O::F;
-  using I = typename O::I;
-  const uint32_t l = g * lanes::kWidth + sub;
-  const typename O::Split split = O::split_setup(O::loadi(blk.prefix[0] + l), O::loadi(blk.prefix[1] + l));
-  const I stride = O::loadi(blk.stride + l);
-  I pos = O::loadi(blk.start + l);
-  for (uint32_t f = 0; f < f0; ++f) pos = O::addi(pos, stride);
-  I mask[3];
-  F offset[3], scale[3];
-  for (uint32_t k = 0; k < 3; ++k) {
-    mask[k] = O::loadi(blk.mask[k] + l);
-    offset[k] = O::loadf(blk.offset[k] + l);
-    scale[k] = O::loadf(blk.scale[k] + l);
-  }
-  const I dropped = O::loadi(blk.dropped + l);
-  const I d0 = O::cmpeqi(dropped, O::seti(0)), d1 = O::cmpeqi(dropped, O::seti(1)), d2 = O::cmpeqi(dropped, O::seti(2)),
-          d3 = O::cmpeqi(dropped, O::seti(3)), d01 = O::ori(d0, d1);
-  const F one = O::setf(1.0f), zero = O::setf(0.0f);
+  const LaneState<O> st = lane_state<O>(blk, g * lanes::kWidth + sub);
+  typename O::I pos = frame_bit(st, f0);
   float* row = rows + (size_t(f0) * groups + g) * lanes::kRowFloats + sub;
   for (uint32_t f = f0; f < f1; ++f, row += size_t(groups) * lanes::kRowFloats) {
-    I q[3];
-    O::split(bytes, O::words(bytes, pos), split, q);
-    pos = O::addi(pos, stride);
-    F v[3];
-    for (uint32_t k = 0; k < 3; ++k) {
-      q[k] = O::andi(q[k], mask[k]);
-      v[k] = O::add(offset[k], O::mul(scale[k], O::cvtf(q[k])));
-      if constexpr (O::kReadsRaw) v[k] = O::blendf(v[k], O::castf(q[k]), O::cmpeqi(mask[k], O::seti(~0u)));
-    }
-    // detail::rebuild_component: the dropped component is the largest, hence non-negative.
-    const F d = O::sqrt(O::maxf(O::sub(O::sub(O::sub(one, O::mul(v[0], v[0])), O::mul(v[1], v[1])), O::mul(v[2], v[2])), zero));
-    O::storef(row, O::blendf(v[0], d, d0));
-    O::storef(row + lanes::kWidth, O::blendf(O::blendf(v[1], d, d1), v[0], d0));
-    O::storef(row + 2 * lanes::kWidth, O::blendf(O::blendf(v[2], d, d2), v[1], d01));
-    O::storef(row + 3 * lanes::kWidth, O::blendf(v[2], d, d3));
+    typename O::F v[4];
+    frame_value(bytes, st, pos, v);
+    pos = O::addi(pos, st.stride);
+    for (uint32_t c = 0; c < 4; ++c) O::storef(row + c * lanes::kWidth, v[c]);
   }
 }
 
@@ -177,26 +206,31 @@ ANIMZ_TARGET void decode_group(const BlockBytes& bytes, const LaneBlock& blk, ui
   for (uint32_t sub = 0; sub < lanes::kWidth; sub += O::W) decode_lanes<O>(bytes, blk, g, groups, sub, f0, f1, rows);
 }
 
-// Lanes [l, l + O::W) of a pose: nlerp on the shortest path for rotations, lerp for vectors (w unused).
+// Lanes [l, l + O::W) of a pose from their values at two frames: nlerp on the shortest path for rotations,
+// lerp for vectors (w unused).
 template <class O>
-ANIMZ_TARGET inline void blend_lanes(const SampleArgs& a, uint32_t l, typename O::F out[4]) {
+ANIMZ_TARGET inline void blend(const typename O::F a[4], const typename O::F b_in[4], float t, uint32_t l,
+                               uint32_t rotations, typename O::F out[4]) {
   using F = typename O::F;
   using I = typename O::I;
-  const size_t at = size_t(l / lanes::kWidth) * lanes::kRowFloats + l % lanes::kWidth;
-  const float* ra = a.a + at;
-  const float* rb = a.b + at;
-  const F ax = O::loadf(ra), ay = O::loadf(ra + 8), az = O::loadf(ra + 16), aw = O::loadf(ra + 24);
-  F bx = O::loadf(rb), by = O::loadf(rb + 8), bz = O::loadf(rb + 16), bw = O::loadf(rb + 24);
-  const I rotation = O::cmpgti(O::seti(a.rotations), O::addi(O::iota(), O::seti(l)));
-  const F dot = O::add(O::add(O::add(O::mul(ax, bx), O::mul(ay, by)), O::mul(az, bz)), O::mul(aw, bw));
-  const F one = O::setf(1.0f), alpha = O::setf(a.alpha);
+  const I rotation = O::cmpgti(O::seti(rotations), O::addi(O::iota(), O::seti(l)));
+  const F dot = O::add(O::add(O::add(O::mul(a[0], b_in[0]), O::mul(a[1], b_in[1])), O::mul(a[2], b_in[2])), O::mul(a[3], b_in[3]));
+  const F one = O::setf(1.0f), alpha = O::setf(t);
   const F sign = O::blendf(one, O::setf(-1.0f), O::andi(rotation, O::cmpgtf(O::setf(0.0f), dot)));
-  bx = O::mul(bx, sign), by = O::mul(by, sign), bz = O::mul(bz, sign), bw = O::mul(bw, sign);
-  const F x = O::add(ax, O::mul(O::sub(bx, ax), alpha)), y = O::add(ay, O::mul(O::sub(by, ay), alpha)),
-          z = O::add(az, O::mul(O::sub(bz, az), alpha)), w = O::add(aw, O::mul(O::sub(bw, aw), alpha));
-  const F length2 = O::add(O::add(O::add(O::mul(x, x), O::mul(y, y)), O::mul(z, z)), O::mul(w, w));
+  F v[4];
+  for (uint32_t c = 0; c < 4; ++c) v[c] = O::add(a[c], O::mul(O::sub(O::mul(b_in[c], sign), a[c]), alpha));
+  const F length2 = O::add(O::add(O::add(O::mul(v[0], v[0]), O::mul(v[1], v[1])), O::mul(v[2], v[2])), O::mul(v[3], v[3]));
   const F inv = O::blendf(one, O::div(one, O::sqrt(length2)), rotation);
-  out[0] = O::mul(x, inv), out[1] = O::mul(y, inv), out[2] = O::mul(z, inv), out[3] = O::mul(w, inv);
+  for (uint32_t c = 0; c < 4; ++c) out[c] = O::mul(v[c], inv);
+}
+
+// Lanes [l, l + O::W) of a pose from two block buffers' rows.
+template <class O>
+ANIMZ_TARGET inline void blend_lanes(const SampleArgs& args, uint32_t l, typename O::F out[4]) {
+  const size_t at = size_t(l / lanes::kWidth) * lanes::kRowFloats + l % lanes::kWidth;
+  typename O::F a[4], b[4];
+  for (uint32_t c = 0; c < 4; ++c) a[c] = O::loadf(args.a + at + c * lanes::kWidth), b[c] = O::loadf(args.b + at + c * lanes::kWidth);
+  blend<O>(a, b, args.alpha, l, args.rotations, out);
 }
 
 // The lane tables hold a multiple of 16 lanes (lanes::kParseWidth), so a pair may run past the last group.
@@ -221,6 +255,34 @@ ANIMZ_TARGET void decode_all(const BlockBytes& bytes, const LaneBlock& blk, uint
   }
 }
 
+// A pose straight from a parsed block's frames fa and fb (fb is fa or fa + 1), with no block buffer between.
+template <class O>
+ANIMZ_TARGET void seek_group(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t g,
+                             uint32_t fa, uint32_t fb) {
+  for (uint32_t sub = 0; sub < lanes::kWidth; sub += O::W) {
+    const uint32_t l = g * lanes::kWidth + sub;
+    if (l >= args.lanes) return;
+    const LaneState<O> st = lane_state<O>(blk, l);
+    const typename O::I pos = frame_bit(st, fa);
+    typename O::F a[4], b[4], v[4];
+    frame_value(bytes, st, pos, a);
+    frame_value(bytes, st, fb == fa ? pos : O::addi(pos, st.stride), b);
+    blend<O>(a, b, args.alpha, l, args.rotations, v);
+    O::scatter(args.pose, args.offset, l, args.rotations, args.lanes, v[0], v[1], v[2], v[3]);
+  }
+}
+
+template <class O>
+ANIMZ_TARGET void seek_all(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t fa,
+                           uint32_t fb) {
+  for (uint32_t g = 0; g < args.groups; ++g) {
+    if (blk.raw[g])
+      seek_group_raw(bytes, blk, args, g, fa, fb);
+    else
+      seek_group<O>(bytes, blk, args, g, fa, fb);
+  }
+}
+
 template <class O>
 ANIMZ_TARGET void sample_all(const SampleArgs& a) {
   for (uint32_t l = 0; l < a.lanes; l += O::W) {
@@ -231,7 +293,7 @@ ANIMZ_TARGET void sample_all(const SampleArgs& a) {
 }
 
 template <class O>
-constexpr Kernels kernel_set{&parse_all<O>, &decode_all<O>, &sample_all<O>};
+constexpr Kernels kernel_set{&parse_all<O>, &decode_all<O>, &sample_all<O>, &seek_all<O>};
 
 }  // namespace
 }  // namespace animz::kernels

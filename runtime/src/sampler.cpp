@@ -90,6 +90,62 @@ Status Sampler::sample(const SamplePoint& p, const BlockBuffer& a, const BlockBu
   return Status::Ok;
 }
 
+namespace {
+
+// One lane's value (sample_lane, seek_lane) into its sub-track of a transform.
+void write_lane(uint32_t sub_track, const float v[4], Transform& out) {
+  if (sub_track == kRotation)
+    out.rotation = {v[0], v[1], v[2], v[3]};
+  else
+    (sub_track == kTranslation ? out.translation : out.scale) = {v[0], v[1], v[2]};
+}
+
+}  // namespace
+
+Status Sampler::parse(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p,
+                      uint32_t& fa, uint32_t& fb) const {
+  if (decoder.tracks_.size() != lanes_ || decoder.groups_ != groups_ || !decoder.clip_ ||
+      decoder.clip_->joint_count() != base_.size() || b >= decoder.clip_->block_count())
+    return Status::BadArgument;
+  const uint32_t first = decoder.clip_->block_first_frame(b), frames = decoder.clip_->block_frames(b);
+  if (p.frame_a < first || p.frame_b < p.frame_a || p.frame_b - p.frame_a > 1 || p.frame_b - first >= frames)
+    return Status::BadArgument;
+  fa = p.frame_a - first, fb = p.frame_b - first;
+  return decoder.parse(b, bytes);
+}
+
+Status Sampler::sample_block(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p,
+                             std::span<Transform> out) const {
+  if (out.size() != base_.size()) return Status::BadArgument;
+  uint32_t fa = 0, fb = 0;
+  if (Status s = parse(decoder, b, bytes, p, fa, fb); s != Status::Ok) return s;
+  std::memcpy(out.data(), base_.data(), base_.size() * sizeof(Transform));
+  if (lanes_ == 0) return Status::Ok;
+  const kernels::SampleArgs args{nullptr, nullptr, p.alpha, groups_, lanes_, rotations_, offsets_.data(),
+                                 reinterpret_cast<std::byte*>(out.data())};
+  kernels::kernels(isa_).seek({reinterpret_cast<const uint8_t*>(bytes.data()), uint32_t(bytes.size())},
+                              decoder.lane_block(), args, fa, fb);
+  return Status::Ok;
+}
+
+Status Sampler::sample_block_joint(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p,
+                                   uint32_t joint, Transform& out) const {
+  if (joint >= base_.size()) return Status::BadArgument;
+  uint32_t fa = 0, fb = 0;
+  if (Status s = parse(decoder, b, bytes, p, fa, fb); s != Status::Ok) return s;
+  out = base_[joint];
+  const kernels::BlockBytes bb{reinterpret_cast<const uint8_t*>(bytes.data()), uint32_t(bytes.size())};
+  const kernels::LaneBlock blk = decoder.lane_block();
+  for (uint32_t s = 0; s < 3; ++s) {
+    const uint32_t lane = joint_lanes_[size_t(joint) * 3 + s];
+    if (lane == lanes::kNoTrack) continue;
+    float v[4];
+    kernels::seek_lane(bb, blk, lane, fa, fb, p.alpha, rotations_, v);
+    write_lane(s, v, out);
+  }
+  return Status::Ok;
+}
+
 Status Sampler::sample_joint(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b, uint32_t joint,
                              Transform& out) const {
   if (joint >= base_.size() || !ready(p, a, b)) return Status::BadArgument;
@@ -101,8 +157,7 @@ Status Sampler::sample_joint(const SamplePoint& p, const BlockBuffer& a, const B
     if (lane == lanes::kNoTrack) continue;
     float v[4];
     kernels::sample_lane(ra, rb, p.alpha, lane, rotations_, v);
-    if (s == kRotation) out.rotation = {v[0], v[1], v[2], v[3]};
-    else (s == kTranslation ? out.translation : out.scale) = {v[0], v[1], v[2]};
+    write_lane(s, v, out);
   }
   return Status::Ok;
 }

@@ -9,6 +9,10 @@
 
 namespace animz {
 
+namespace kernels {
+struct LaneBlock;
+}
+
 // The decoded frames of one block, laid out for SIMD sampling: animated sub-tracks are put in lanes
 // (rotations first, then translations, then scales, each in file order) grouped by 8, and each frame is a row
 // of groups, each group its 8 lanes' x values, then y, z and w (translations and scales leave w unused).
@@ -97,7 +101,10 @@ class Decoder {
   Isa isa() const { return isa_; }
 
  private:
+  friend class Sampler;
   Status parse(uint32_t b, std::span<const std::byte> bytes);
+  // The per-lane state parse() fills.
+  kernels::LaneBlock lane_block();
 
   const ClipView* clip_ = nullptr;
   DecoderOptions options_;

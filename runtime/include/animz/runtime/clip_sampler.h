@@ -16,9 +16,12 @@ class ClipSampler {
   Status sample(double t, Looping looping, Rounding rounding, std::span<Transform> out);
   Status sample_joint(double t, Looping looping, uint32_t joint, Transform& out);
 
-  // Random access: decodes only the one or two frames t needs (Decoder::decode_frames). Cost: O(animated
-  // sub-tracks) to read the block's rates and ranges, plus 2 frames of samples.
+  // Random access: decodes only the one or two frames t needs, straight into out (Sampler::sample_block).
+  // Cost: O(animated sub-tracks) to read the block's rates and ranges, plus 2 frames of samples. Playback
+  // after a seek decodes whole blocks again.
   Status seek(double t, Looping looping, Rounding rounding, std::span<Transform> out);
+  // One joint at a random time: the block's rates and ranges, then that joint's sub-tracks only.
+  Status seek_joint(double t, Looping looping, uint32_t joint, Transform& out);
 
   const ClipView& clip() const { return decoder_.clip(); }
   Decoder& decoder() { return decoder_; }

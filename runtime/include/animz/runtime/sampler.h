@@ -51,10 +51,23 @@ class Sampler {
   Status sample_joint(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b, uint32_t joint,
                       Transform& out) const;
 
+  // Random access without a block buffer: parses block b (its bytes, as for Decoder::decode_block), decodes
+  // frames p.frame_a and p.frame_b, which must both lie in it, and blends them straight into out. `decoder`
+  // must be bound to the same clip. Fails as decode_frames does, or with BadArgument. Cost: the block header
+  // (about 5 ns per animated sub-track with AVX2), then two frames and the blend; no allocation.
+  Status sample_block(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p,
+                      std::span<Transform> out) const;
+  // The same for one joint: the block header, then only that joint's sub-tracks.
+  Status sample_block_joint(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p,
+                            uint32_t joint, Transform& out) const;
+
   std::span<const Transform> base_pose() const { return base_; }
 
  private:
   bool ready(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b) const;
+  // Parses block b for sample_block: the frames of p within it, or BadArgument.
+  Status parse(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p, uint32_t& fa,
+               uint32_t& fb) const;
 
   std::vector<Transform> base_;
   std::vector<uint32_t> offsets_;      // per lane: byte offset of its value in a pose
