@@ -209,7 +209,7 @@ void decode_group_raw(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g,
 
 void seek_group_raw(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t g, uint32_t fa,
                     uint32_t fb) {
-  seek_group<ScalarRaw>(bytes, blk, args, g, fa, fb);
+  seek_groups<ScalarRaw>(bytes, blk, args, g, 1, fa, fb);
 }
 
 void seek_lane(const BlockBytes& bytes, const LaneBlock& blk, uint32_t lane, uint32_t fa, uint32_t fb, float alpha,

@@ -75,8 +75,12 @@ struct Avx2 {
   AVX2 Words words(const BlockBytes& b, I pos) {
     const I byte = _mm256_min_epu32(_mm256_srli_epi32(pos, 3), _mm256_set1_epi32(int32_t(b.size - 8)));
     const I shift = _mm256_sub_epi32(pos, _mm256_slli_epi32(byte, 3));
-    alignas(32) uint32_t at[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(at), byte);
+    // Lane extracts rather than a store and reloads, which would wait on store forwarding.
+    const __m128i lo4 = _mm256_castsi256_si128(byte), hi4 = _mm256_extracti128_si256(byte, 1);
+    const uint32_t at[8] = {uint32_t(_mm_cvtsi128_si32(lo4)), uint32_t(_mm_extract_epi32(lo4, 1)),
+                            uint32_t(_mm_extract_epi32(lo4, 2)), uint32_t(_mm_extract_epi32(lo4, 3)),
+                            uint32_t(_mm_cvtsi128_si32(hi4)), uint32_t(_mm_extract_epi32(hi4, 1)),
+                            uint32_t(_mm_extract_epi32(hi4, 2)), uint32_t(_mm_extract_epi32(hi4, 3))};
     uint64_t w[8];
     for (uint32_t i = 0; i < 8; ++i) std::memcpy(&w[i], b.data + at[i], 8);
     const I lo = _mm256_setr_epi64x(int64_t(w[0]), int64_t(w[1]), int64_t(w[2]), int64_t(w[3]));

@@ -57,6 +57,32 @@ struct Pair {
   ANIMZ_TARGET static I extract(const uint8_t* p, uint32_t size, I pos, I mask) {
     return {O::extract(p, size, pos.a, mask.a), O::extract(p, size, pos.b, mask.b)};
   }
+  // What frame decoding and blending use besides.
+  static constexpr bool kReadsRaw = O::kReadsRaw;
+  ANIMZ_TARGET static F sub(F x, F y) { return {O::sub(x.a, y.a), O::sub(x.b, y.b)}; }
+  ANIMZ_TARGET static F sqrt(F x) { return {O::sqrt(x.a), O::sqrt(x.b)}; }
+  ANIMZ_TARGET static F castf(I x) { return {O::castf(x.a), O::castf(x.b)}; }
+  ANIMZ_TARGET static I ori(I x, I y) { return {O::ori(x.a, y.a), O::ori(x.b, y.b)}; }
+  ANIMZ_TARGET static I iota() { return {O::iota(), O::addi(O::iota(), O::seti(O::W))}; }
+  struct Words {
+    typename O::Words a, b;
+  };
+  ANIMZ_TARGET static Words words(const BlockBytes& bytes, I pos) { return {O::words(bytes, pos.a), O::words(bytes, pos.b)}; }
+  struct Split {
+    typename O::Split a, b;
+  };
+  ANIMZ_TARGET static Split split_setup(I p0, I p1) { return {O::split_setup(p0.a, p1.a), O::split_setup(p0.b, p1.b)}; }
+  ANIMZ_TARGET static void split(const BlockBytes& bytes, const Words& w, const Split& s, I q[3]) {
+    typename O::I qa[3], qb[3];
+    O::split(bytes, w.a, s.a, qa);
+    O::split(bytes, w.b, s.b, qb);
+    for (uint32_t k = 0; k < 3; ++k) q[k] = {qa[k], qb[k]};
+  }
+  ANIMZ_TARGET static void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, uint32_t rotations,
+                                   uint32_t lanes, F x, F y, F z, F w) {
+    O::scatter(pose, offset, l, rotations, lanes, x.a, y.a, z.a, w.a);
+    O::scatter(pose, offset, l + O::W, rotations, lanes, x.b, y.b, z.b, w.b);
+  }
 };
 
 // Lanes [l, l + O::W) of the block header: rates, dropped component, ranges, bits and affines. Returns whether
@@ -106,15 +132,23 @@ ANIMZ_TARGET inline bool parse_lanes(const BlockBytes& bytes, const LaneSetup& s
     bits = O::blendi(O::blendi(bits, O::seti(0), is_constant), O::seti(32), is_raw);
     // detail::block_affine and detail::constant_affine.
     const I no_bits = O::cmpeqi(bits, O::seti(0));
-    const F constant = O::add(cmin[k], O::mul(O::mul(cext[k], O::setf(detail::kInv65535)), O::cvtf(word[k])));
-    const F middle = O::add(cmin[k], O::mul(cext[k], O::add(bmin[k], O::mul(bext[k], O::setf(0.5f)))));
-    const F low = O::add(cmin[k], O::mul(cext[k], bmin[k]));
+    F offset = O::add(cmin[k], O::mul(cext[k], bmin[k]));
+    // Components with no bits sit mid-range, and constant tracks hold a 16-bit value: most lanes have
+    // neither, so each is computed only when some lane needs it.
+    if (O::any(no_bits)) {
+      const F middle = O::add(cmin[k], O::mul(cext[k], O::add(bmin[k], O::mul(bext[k], O::setf(0.5f)))));
+      offset = O::blendf(offset, middle, no_bits);
+      if (O::any(is_constant)) {
+        const F constant = O::add(cmin[k], O::mul(O::mul(cext[k], O::setf(detail::kInv65535)), O::cvtf(word[k])));
+        offset = O::blendf(offset, constant, is_constant);
+      }
+    }
     // 1 / (2^bits - 1) divided out: the same correctly rounded quotient as detail::kInverseLevels. The
     // divisor is kept non-zero so that no lane raises a division-by-zero exception an engine may trap.
     const I mask = O::masks(bits);
     const F levels = O::cvtf(O::blendi(mask, O::seti(1), no_bits));
     const F scale = O::mul(O::mul(cext[k], bext[k]), O::div(O::setf(1.0f), levels));
-    O::storef(blk.offset[k] + l, O::blendf(O::blendf(low, middle, no_bits), constant, is_constant));
+    O::storef(blk.offset[k] + l, offset);
     O::storef(blk.scale[k] + l, O::blendf(scale, zero, no_bits));
     O::storei(blk.mask[k] + l, mask);
     if (k < 2) O::storei(blk.prefix[k] + l, O::addi(stride, bits));
@@ -255,11 +289,12 @@ ANIMZ_TARGET void decode_all(const BlockBytes& bytes, const LaneBlock& blk, uint
   }
 }
 
-// A pose straight from a parsed block's frames fa and fb (fb is fa or fa + 1), with no block buffer between.
+// Groups [g, g + count) of a pose straight from a parsed block's frames fa and fb (fb is fa or fa + 1), with
+// no block buffer between.
 template <class O>
-ANIMZ_TARGET void seek_group(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t g,
-                             uint32_t fa, uint32_t fb) {
-  for (uint32_t sub = 0; sub < lanes::kWidth; sub += O::W) {
+ANIMZ_TARGET void seek_groups(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t g,
+                              uint32_t count, uint32_t fa, uint32_t fb) {
+  for (uint32_t sub = 0; sub < count * lanes::kWidth; sub += O::W) {
     const uint32_t l = g * lanes::kWidth + sub;
     if (l >= args.lanes) return;
     const LaneState<O> st = lane_state<O>(blk, l);
@@ -272,14 +307,22 @@ ANIMZ_TARGET void seek_group(const BlockBytes& bytes, const LaneBlock& blk, cons
   }
 }
 
+// Two groups at a time where neither holds raw lanes: a seek is one long chain of dependent operations per
+// group, and interleaving two lets the CPU overlap them.
 template <class O>
 ANIMZ_TARGET void seek_all(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t fa,
                            uint32_t fb) {
-  for (uint32_t g = 0; g < args.groups; ++g) {
-    if (blk.raw[g])
+  for (uint32_t g = 0; g < args.groups;) {
+    if (blk.raw[g]) {
       seek_group_raw(bytes, blk, args, g, fa, fb);
-    else
-      seek_group<O>(bytes, blk, args, g, fa, fb);
+      ++g;
+    } else if (g + 1 < args.groups && !blk.raw[g + 1]) {
+      seek_groups<Pair<O>>(bytes, blk, args, g, 2, fa, fb);
+      g += 2;
+    } else {
+      seek_groups<O>(bytes, blk, args, g, 1, fa, fb);
+      ++g;
+    }
   }
 }
 
