@@ -138,11 +138,6 @@ Status ClipView::open(std::span<const std::byte> bytes, ClipView& out) {
   return Status::Ok;
 }
 
-uint32_t ClipView::block_frames(uint32_t b) const {
-  const uint32_t first = b * kBlockFrames;
-  return b < block_count_ ? std::min(kBlockFrames, frame_count_ - first) : 0;
-}
-
 BlockRange ClipView::block_range(uint32_t b) const {
   if (b >= block_count_) return {};
   const uint32_t a = load<uint32_t>(bytes_ + block_index_offset_ + b * 4);

@@ -67,7 +67,10 @@ class ClipView {
 
   // First frame of block b and its frame count (16, or fewer for the last block).
   uint32_t block_first_frame(uint32_t b) const { return b * format::kBlockFrames; }
-  uint32_t block_frames(uint32_t b) const;
+  uint32_t block_frames(uint32_t b) const {
+    const uint32_t rest = b < block_count_ ? frame_count_ - b * format::kBlockFrames : 0;
+    return rest < format::kBlockFrames ? rest : format::kBlockFrames;
+  }
   BlockRange block_range(uint32_t b) const;
   // The block's bytes when the view holds the whole file, else an empty span.
   std::span<const std::byte> block_bytes(uint32_t b) const;
