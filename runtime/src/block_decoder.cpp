@@ -189,6 +189,12 @@ Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint
   return Status::Ok;
 }
 
+size_t Decoder::bytes() const {
+  return tracks_.size() * sizeof(AnimatedTrack) + lane_of_track_.size() * sizeof(uint32_t) + verified_.size() +
+         (setup_words_.size() + block_words_.size()) * sizeof(uint32_t) +
+         (setup_floats_.size() + block_floats_.size()) * sizeof(float) + raw_.size();
+}
+
 Status Decoder::block_rates(uint32_t b, std::span<const std::byte> bytes, std::span<uint8_t> rates) {
   if (rates.size() != tracks_.size()) return Status::BadArgument;
   if (Status s = parse(b, bytes); s != Status::Ok) return s;

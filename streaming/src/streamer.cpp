@@ -129,12 +129,9 @@ Status Streamer::open_clip(std::unique_ptr<Source> source, StreamClip*& out, Str
   // Without a skeleton section this may fail (NoRestPose); players must then bring their own rest pose.
   (void)clip->sampler_.init(clip->view_);
   clip->source_ = std::move(source);
-  // Metadata, the shared base pose, and per worker the decoder's index-sized state (a byte per block) and
-  // per-track state.
-  clip->resident_bytes_ = metadata_size + uint64_t(v.joint_count()) * (sizeof(Transform) + 4) +
-                          uint64_t(v.animated_count()) * sizeof(AnimatedTrack) +
-                          uint64_t(m.options.decode_threads) *
-                              (v.block_count() + uint64_t(v.animated_count()) * (sizeof(AnimatedTrack) + 2 + 1 + 8 + 24));
+  // Metadata, the shared sampler (base pose, lane table), and each worker's decoder state.
+  clip->resident_bytes_ = metadata_size + clip->sampler_.bytes();
+  for (const Decoder& d : clip->decoders_) clip->resident_bytes_ += d.bytes();
 
   std::lock_guard lock(m.setup_mutex);
   m.add_resident(int64_t(clip->resident_bytes_));

@@ -99,6 +99,8 @@ class Decoder {
   const ClipView& clip() const { return *clip_; }
   std::span<const AnimatedTrack> tracks() const { return tracks_; }
   Isa isa() const { return isa_; }
+  // Heap bytes the decoder holds after init(): a byte per block and about 120 per animated sub-track.
+  size_t bytes() const;
 
  private:
   friend class Sampler;

@@ -62,6 +62,10 @@ class Sampler {
                             uint32_t joint, Transform& out) const;
 
   std::span<const Transform> base_pose() const { return base_; }
+  // Heap bytes the sampler holds after init(): 52 per joint and 4 per animated sub-track.
+  size_t bytes() const {
+    return base_.size() * sizeof(Transform) + (offsets_.size() + joint_lanes_.size()) * sizeof(uint32_t);
+  }
 
  private:
   bool ready(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b) const;

@@ -121,7 +121,8 @@ class Streamer {
                        StreamError* error = nullptr);
 
   // What a player with a ring of ring_blocks blocks over this clip costs in the budget: the ring's block buffers
-  // (256 bytes per animated sub-track each) and its held pose (40 bytes per joint). Cost: O(1).
+  // (BlockBuffer::bytes_for: 2,048 bytes per group of 8 animated sub-tracks each) and its held pose (40 bytes per
+  // joint). Cost: O(1).
   static uint64_t player_bytes(const StreamClip& clip, uint32_t ring_blocks);
 
   StreamerCounters counters() const;
@@ -141,8 +142,8 @@ class StreamClip {
   Source& source() const { return *source_; }
   // The largest block in bytes, the size of the staging buffers this clip needs.
   uint32_t max_block_size() const { return max_block_size_; }
-  // Bytes this clip keeps resident: the metadata copy (header, sections, block index), the shared sampler's base
-  // pose, and per decode worker the decoder's state (a byte per block, a few per animated sub-track).
+  // Bytes this clip keeps resident: the metadata copy (header, sections, block index), the shared sampler
+  // (Sampler::bytes), and per decode worker the decoder's state (Decoder::bytes).
   uint64_t resident_bytes() const { return resident_bytes_; }
 
  private:
