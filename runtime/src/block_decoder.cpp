@@ -103,6 +103,7 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
   lane_of_track_ = std::move(l.lane_of_track);
   groups_ = l.groups;
   verified_.assign(clip.block_count(), 0);
+  parsed_block_ = kNoParse;
   const bool drop_largest = clip.flags() & kFlagDropLargest;
   const uint64_t header_bits = uint64_t(n) * kRateBits + (drop_largest ? uint64_t(l.rotations) * 2 : 0);
   header_bytes_ = uint32_t((header_bits + 7) / 8);
@@ -142,6 +143,9 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
     if (checksum(p, bytes.size()) != range.checksum) return Status::ChecksumMismatch;
     verified_[b] = 1;
   }
+  // The same block from the same bytes again (scrubbing, a seek then playback): its header is parsed already.
+  if (b == parsed_block_ && p == parsed_data_) return Status::Ok;
+  parsed_block_ = kNoParse;
   const uint32_t n = uint32_t(tracks_.size());
   if (n == 0) return Status::Ok;
   const uint64_t first_sample = (uint64_t(header_bytes_) + uint64_t(n) * kRangeRecordBytes) * 8;
@@ -165,6 +169,8 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
     bit += uint64_t(frames) * blk.stride[lane];
   }
   if (bit > uint64_t(bytes.size()) * 8) return Status::Corrupt;
+  parsed_block_ = b;
+  parsed_data_ = p;
   return Status::Ok;
 }
 

@@ -80,7 +80,8 @@ class Decoder {
   Status init(const ClipView& clip, const DecoderOptions& options = {});
 
   // Decodes every frame of block b from `bytes`, the block's own bytes (ClipView::block_range says where they
-  // are in the file). Fails with ChecksumMismatch, Corrupt (rates or sizes impossible) or BadArgument.
+  // are in the file; they must not change while the decoder may see block b from them again, as the header
+  // it parsed from them is kept for the next call on the same block and bytes). Fails with ChecksumMismatch, Corrupt (rates or sizes impossible) or BadArgument.
   // Cost (AVX2): about 0.4 ns per animated sub-track per frame, plus 2 ns per sub-track to read the block's
   // header, plus the checksum (0.3 ns per byte) on first use.
   Status decode_block(uint32_t b, std::span<const std::byte> bytes, BlockBuffer& out);
@@ -121,6 +122,10 @@ class Decoder {
   std::vector<uint32_t> setup_words_, block_words_;
   std::vector<float> setup_floats_, block_floats_;
   std::vector<uint8_t> raw_;
+  // The block whose header the tables hold, and the bytes it was read from.
+  static constexpr uint32_t kNoParse = 0xffffffffu;
+  uint32_t parsed_block_ = kNoParse;
+  const uint8_t* parsed_data_ = nullptr;
 };
 
 }  // namespace animz
