@@ -25,7 +25,7 @@ animz_test(assets_test assets_test.cpp LIBS animz::compression animz_assets)
 animz_test(cli_args_test cli_args_test.cpp)
 target_include_directories(cli_args_test PRIVATE ${PROJECT_SOURCE_DIR}/tools)
 animz_test(compression_test compression_test.cpp LIBS animz::compression)
-animz_test(runtime_test runtime_test.cpp LIBS animz::compression)
+animz_test(runtime_test runtime_test.cpp LIBS animz::compression glm::glm)
 animz_test(streaming_test streaming_test.cpp LIBS animz::streaming animz::compression)
 # The animz command-line tool, run as a subprocess.
 animz_test(cli_test cli_test.cpp LIBS animz::compression)

@@ -3,7 +3,10 @@
 // checksums, bad input, and no allocation after init (this executable replaces the global operator new).
 #include <animz/runtime/checksum.h>
 #include <animz/runtime/clip_sampler.h>
+#include <animz/runtime/glm.h>
+#include <animz/runtime/matrix.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -334,6 +337,83 @@ TEST_CASE("bit-exact decoding: a 7-byte block, a lane group of one track, and gr
   check_bit_exact(first_joints(cmu, 17));
 }
 
+TEST_CASE("to_matrix and multiply: hand-computed transforms") {
+  // 90 degrees about z, then scale (2, 3, 4), then a translation: x goes to 2y, y to -3x, z to 4z.
+  const float h = std::sqrt(0.5f);
+  const Transform t{{0.0f, 0.0f, h, h}, {1.0f, 2.0f, 3.0f}, {2.0f, 3.0f, 4.0f}};
+  const Mat4 m = to_matrix(t);
+  auto apply = [](const Mat4& a, float x, float y, float z) {
+    return std::array<float, 3>{a.m[0] * x + a.m[4] * y + a.m[8] * z + a.m[12], a.m[1] * x + a.m[5] * y + a.m[9] * z + a.m[13],
+                                a.m[2] * x + a.m[6] * y + a.m[10] * z + a.m[14]};
+  };
+  auto near = [](const std::array<float, 3>& p, float x, float y, float z) {
+    return std::abs(p[0] - x) < 1e-6f && std::abs(p[1] - y) < 1e-6f && std::abs(p[2] - z) < 1e-6f;
+  };
+  CHECK(near(apply(m, 1, 0, 0), 1.0f, 4.0f, 3.0f));
+  CHECK(near(apply(m, 0, 1, 0), -2.0f, 2.0f, 3.0f));
+  CHECK(near(apply(m, 0, 0, 1), 1.0f, 2.0f, 7.0f));
+  CHECK(m.m[3] == 0.0f);
+  CHECK(m.m[7] == 0.0f);
+  CHECK(m.m[11] == 0.0f);
+  CHECK(m.m[15] == 1.0f);
+  // multiply applies its right operand first: a translation by (1, 0, 0) after m.
+  const Mat4 shift = to_matrix({{}, {1.0f, 0.0f, 0.0f}, {1.0f, 1.0f, 1.0f}});
+  CHECK(near(apply(multiply(shift, m), 1, 0, 0), 2.0f, 4.0f, 3.0f));
+  CHECK(near(apply(multiply(m, shift), 0, 0, 0), 1.0f, 4.0f, 3.0f));
+  // The identity transform.
+  const Mat4 id = to_matrix(Transform{});
+  for (int i = 0; i < 16; ++i) CHECK(id.m[i] == (i % 5 == 0 ? 1.0f : 0.0f));
+}
+
+TEST_CASE("local_to_object: object-space matrices of a real pose, and bad arguments") {
+  const Clip& cmu = clip_of(kBvh0101);
+  const uint32_t n = cmu.joint_count();
+  const std::span<const Transform> local(&cmu.at(700, 0), n);
+  std::vector<Mat4> object(n);
+  REQUIRE(local_to_object(local, cmu.skeleton.parents, object) == Status::Ok);
+  // The compressor's double-precision qvv composition puts every joint at the same place (no scale here).
+  std::vector<Transform> qvv(n);
+  animz::local_to_object(cmu.skeleton, local.data(), qvv.data());
+  double worst = 0.0;
+  for (uint32_t j = 0; j < n; ++j)
+    for (int c = 0; c < 3; ++c) {
+      const float expect = c == 0 ? qvv[j].translation.x : c == 1 ? qvv[j].translation.y : qvv[j].translation.z;
+      worst = std::max(worst, double(std::abs(object[j].m[12 + c] - expect)));
+    }
+  CHECK(worst < 1e-5);  // metres
+  // The root's matrix is its own transform's.
+  const Mat4 root = to_matrix(local[0]);
+  CHECK(std::memcmp(&object[0], &root, sizeof(Mat4)) == 0);
+
+  std::vector<int32_t> parents = cmu.skeleton.parents;
+  std::vector<Mat4> untouched(n, to_matrix(Transform{}));
+  parents[3] = 3;
+  CHECK(local_to_object(local, parents, untouched) == Status::BadArgument);
+  parents[3] = 7;
+  CHECK(local_to_object(local, parents, untouched) == Status::BadArgument);
+  CHECK(std::memcmp(&untouched[5], &untouched[0], sizeof(Mat4)) == 0);
+  CHECK(local_to_object(local, std::span(cmu.skeleton.parents).first(n - 1), object) == Status::BadArgument);
+  CHECK(local_to_object(local, cmu.skeleton.parents, std::span(object).first(n - 1)) == Status::BadArgument);
+}
+
+TEST_CASE("glm.h: conversions agree with glm's own rotation and matrix types") {
+  const Clip& cmu = clip_of(kBvh0101);
+  for (uint32_t j = 0; j < cmu.joint_count(); ++j) {
+    const Transform& t = cmu.at(300, j);
+    const glm::quat q = to_glm(t.rotation);
+    CHECK(q.w == t.rotation.w);
+    CHECK(q.x == t.rotation.x);
+    const glm::vec3 v(0.3f, -1.2f, 2.0f);
+    const glm::vec3 by_glm = glm::mat3_cast(q) * (v * to_glm(t.scale)) + to_glm(t.translation);
+    const glm::vec4 by_matrix = to_glm_matrix(t) * glm::vec4(v, 1.0f);
+    CHECK(glm::length(by_glm - glm::vec3(by_matrix)) < 1e-5f);
+    const Quat back = from_glm(q);
+    CHECK(std::memcmp(&back, &t.rotation, sizeof(Quat)) == 0);
+    const Vec3 tv = from_glm(to_glm(t.translation));
+    CHECK(std::memcmp(&tv, &t.translation, sizeof(Vec3)) == 0);
+  }
+}
+
 TEST_CASE("locate: clamping, NaN and infinities") {
   // 10 frames at 8 Hz: frame times are exact binary fractions; duration 9/8 s.
   auto at = [](double t, Looping l = Looping::Clamp, Rounding r = Rounding::None) { return locate(10, 8.0f, t, l, r); };
@@ -623,6 +703,9 @@ TEST_CASE("no allocation in decode or sample after init") {
   REQUIRE(sampler.init(v) == Status::Ok);
   std::vector<Transform> pose(n);
   std::vector<uint8_t> rates(v.animated_count());
+  std::vector<int32_t> parents(n);
+  for (uint32_t j = 0; j < n; ++j) parents[j] = v.parent(j);
+  std::vector<Mat4> matrices(n);
   Transform one;
   uint32_t failures = 0;
   double sink = 0.0;
@@ -659,6 +742,7 @@ TEST_CASE("no allocation in decode or sample after init") {
       sink += p.alpha;
     }
   failures += v.apply_constants(pose) != Status::Ok;
+  failures += local_to_object(pose, parents, matrices) != Status::Ok;
   const uint64_t allocations = g_allocations.load() - before;
 
   CHECK(failures == 0);

@@ -1,7 +1,8 @@
-// animz-view: conversions between animz's plain types and glm, and the bounds the camera frames.
+// animz-view: glm matrices from column-major arrays and back (the runtime's glm.h converts its own types), and
+// the bounds the camera frames.
 #pragma once
 
-#include <animz/runtime/transform.h>
+#include <animz/runtime/glm.h>
 
 #include <glm/glm.hpp>
 
@@ -9,21 +10,6 @@
 #include <limits>
 
 namespace animz::view {
-
-inline glm::vec3 to_glm(const Vec3& v) { return {v.x, v.y, v.z}; }
-
-// Column-major 4x4 of p' = translation + rotate(rotation, scale * p).
-inline glm::mat4 to_mat4(const Transform& t) {
-  const Quat& q = t.rotation;
-  const float xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z;
-  const float xy = q.x * q.y, xz = q.x * q.z, yz = q.y * q.z, wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
-  glm::mat4 m(1.0f);
-  m[0] = glm::vec4(1 - 2 * (yy + zz), 2 * (xy + wz), 2 * (xz - wy), 0) * t.scale.x;
-  m[1] = glm::vec4(2 * (xy - wz), 1 - 2 * (xx + zz), 2 * (yz + wx), 0) * t.scale.y;
-  m[2] = glm::vec4(2 * (xz + wy), 2 * (yz - wx), 1 - 2 * (xx + yy), 0) * t.scale.z;
-  m[3] = glm::vec4(t.translation.x, t.translation.y, t.translation.z, 1);
-  return m;
-}
 
 inline glm::mat4 to_mat4(const std::array<float, 16>& column_major) {
   glm::mat4 m;

@@ -71,7 +71,7 @@ SkinnedMesh build_capsule_body(const Skeleton& skeleton) {
 
   SkinnedMesh m;
   m.inverse_bind.resize(n);
-  for (uint32_t j = 0; j < n; ++j) m.inverse_bind[j] = to_array(glm::inverse(to_mat4(object[j])));
+  for (uint32_t j = 0; j < n; ++j) m.inverse_bind[j] = to_array(glm::inverse(to_glm_matrix(object[j])));
 
   // Torso bones (those leading to three or more leaves: spine to arms and head) are thick; limb bones scale
   // with their length, clamped so that fingers and toes stay visible and long bones stay limbs.

@@ -14,7 +14,7 @@ void skinning_palette(const Skeleton& skeleton, const SkinnedMesh& mesh, const T
   local_to_object(skeleton, local, object.data());
   for (uint32_t j = 0; j < n; ++j) {
     const glm::mat4 bind = j < mesh.inverse_bind.size() ? to_mat4(mesh.inverse_bind[j]) : glm::mat4(1.0f);
-    palette[j] = to_mat4(object[j]) * bind;
+    palette[j] = to_glm_matrix(object[j]) * bind;
   }
 }
 
