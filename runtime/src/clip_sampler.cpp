@@ -30,19 +30,26 @@ Status ClipSampler::load(uint32_t frame, const BlockBuffer*& out) {
   return Status::Ok;
 }
 
+Status ClipSampler::load(uint32_t frame_a, const BlockBuffer*& a, const BlockBuffer*& b, uint32_t frame_b) {
+  if (Status s = load(frame_a, a); s != Status::Ok) return s;
+  if (a->holds(frame_b)) {  // most poses: both frames in one block
+    b = a;
+    return Status::Ok;
+  }
+  return load(frame_b, b);
+}
+
 Status ClipSampler::sample(double t, Looping looping, Rounding rounding, std::span<Transform> out) {
   const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping, rounding);
   const BlockBuffer *a = nullptr, *b = nullptr;
-  if (Status s = load(p.frame_a, a); s != Status::Ok) return s;
-  if (Status s = load(p.frame_b, b); s != Status::Ok) return s;
+  if (Status s = load(p.frame_a, a, b, p.frame_b); s != Status::Ok) return s;
   return sampler_.sample(p, *a, *b, out);
 }
 
 Status ClipSampler::sample_joint(double t, Looping looping, uint32_t joint, Transform& out) {
   const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping);
   const BlockBuffer *a = nullptr, *b = nullptr;
-  if (Status s = load(p.frame_a, a); s != Status::Ok) return s;
-  if (Status s = load(p.frame_b, b); s != Status::Ok) return s;
+  if (Status s = load(p.frame_a, a, b, p.frame_b); s != Status::Ok) return s;
   return sampler_.sample_joint(p, *a, *b, joint, out);
 }
 

@@ -29,6 +29,8 @@ class ClipSampler {
 
  private:
   Status load(uint32_t frame, const BlockBuffer*& out);
+  // The buffers holding frame_a and frame_b (the same one when a block holds both).
+  Status load(uint32_t frame_a, const BlockBuffer*& a, const BlockBuffer*& b, uint32_t frame_b);
 
   Decoder decoder_;
   Sampler sampler_;
