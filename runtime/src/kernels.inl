@@ -16,8 +16,10 @@
 namespace animz::kernels {
 namespace {
 
-// Two lane vectors side by side. Parsing a block header is a long chain of dependent operations per lane;
-// going through two vectors op by op interleaves two independent chains, which the CPU overlaps.
+// Two lane vectors side by side, over consecutive lanes of the per-lane tables (not of block buffer rows,
+// where a group's next lanes are a component away). Parsing a block header and seeking are long chains of
+// dependent operations per lane; going through two vectors op by op interleaves two independent chains,
+// which the CPU overlaps.
 template <class O>
 struct Pair {
   static constexpr uint32_t W = 2 * O::W;
