@@ -33,6 +33,12 @@ inline uint64_t frame_word(const uint8_t* p, uint32_t size, uint32_t pos) {
   return shift < 64 ? w >> shift : 0u;
 }
 
+#ifdef ANIMZ_X86
+constexpr uint32_t kDefaultNaN = 0xffc00000u;  // x86's "real indefinite"
+#else
+constexpr uint32_t kDefaultNaN = 0x7fc00000u;  // the IEEE default NaN of ARM and most others
+#endif
+
 inline uint32_t mask_of(uint32_t bits) { return bits >= 32 ? ~0u : (1u << bits) - 1u; }
 
 // One lane.
@@ -93,6 +99,10 @@ struct Scalar {
 // with loads bounded by the block. Raw float32 components (mask ~0) are taken as they are.
 struct ScalarRaw : Scalar {
   static constexpr bool kReadsRaw = true;
+  // A raw sample as a float, any NaN replaced by the one the CPU makes for an invalid operation. A NaN's bits
+  // after arithmetic depend on which operand the compiler put first; with a single NaN value in play they
+  // cannot, so every path (playback, seek, one joint) turns a corrupt clip into the same poses.
+  static F raw_value(I q) { return (q & 0x7fffffffu) > 0x7f800000u ? std::bit_cast<float>(kDefaultNaN) : std::bit_cast<float>(q); }
   using Words = uint32_t;
   static Words words(const BlockBytes&, I pos) { return pos; }
   static uint32_t read32(const BlockBytes& b, uint32_t pos) {

@@ -210,7 +210,7 @@ ANIMZ_TARGET inline void frame_value(const BlockBytes& bytes, const LaneState<O>
   for (uint32_t k = 0; k < 3; ++k) {
     q[k] = O::andi(q[k], st.mask[k]);
     v[k] = O::add(st.offset[k], O::mul(st.scale[k], O::cvtf(q[k])));
-    if constexpr (O::kReadsRaw) v[k] = O::blendf(v[k], O::castf(q[k]), O::cmpeqi(st.mask[k], O::seti(~0u)));
+    if constexpr (O::kReadsRaw) v[k] = O::blendf(v[k], O::raw_value(q[k]), O::cmpeqi(st.mask[k], O::seti(~0u)));
   }
   // detail::rebuild_component: the dropped component is the largest, hence non-negative.
   const F d = O::sqrt(O::maxf(
