@@ -80,10 +80,10 @@ class Decoder {
   Status init(const ClipView& clip, const DecoderOptions& options = {});
 
   // Decodes every frame of block b from `bytes`, the block's own bytes (ClipView::block_range says where they
-  // are in the file; they must not change while the decoder may see block b from them again, as the header
-  // it parsed from them is kept for the next call on the same block and bytes). Fails with ChecksumMismatch, Corrupt (rates or sizes impossible) or BadArgument.
-  // Cost (AVX2): about 0.4 ns per animated sub-track per frame, plus 2 ns per sub-track to read the block's
-  // header, plus the checksum (0.3 ns per byte) on first use.
+  // are in the file). Fails with ChecksumMismatch, Corrupt (rates or sizes impossible) or BadArgument. The
+  // header parsed last is kept for the next call on the same block and bytes, so the bytes must not change
+  // in between. Cost (AVX2, measured): about 1.3 ns per animated sub-track per frame, plus 6 ns per
+  // sub-track for the block's header, plus the checksum (0.3 ns per byte) on first use.
   Status decode_block(uint32_t b, std::span<const std::byte> bytes, BlockBuffer& out);
   // Same, reading the block from the view, which must hold the whole file.
   Status decode_block(uint32_t b, BlockBuffer& out) { return decode_block(b, clip_->block_bytes(b), out); }
