@@ -8,6 +8,7 @@
 //   seek           ClipSampler::seek at random times (fixed seed): random access, ns per pose.
 //   random sample  ClipSampler::sample at the same random times (whole-block decodes), for comparison.
 //   joint          one joint per call: ClipSampler::sample_joint forward, ClipSampler::seek_joint at random times.
+//   kept           forward and seek again with DecoderOptions::keep_headers (every block's header kept).
 // Each figure is a median pass (--budget-ms of passes per figure): every pass is timed in pieces of tens of
 // microseconds, and the figure sums each piece's median over the passes (bench_common.h, measure_passes), so a
 // pass interrupted by the scheduler does not count its wait. The 10th percentile stands beside it: on a loaded
@@ -16,7 +17,7 @@
 // Nothing here asserts a time: it is not part of ctest. docs/performance.md has the results and how to read them.
 //
 // Usage: animz_bench_runtime [clip files...] [--filter TEXT] [--budget-ms N] [--repeat N] [--seeks N]
-//                            [--only decode,forward,forward60,seek,random,joint] [--gltf-rate HZ] [--shared DIR]
+//                            [--only decode,forward,forward60,seek,random,joint,kept] [--gltf-rate HZ] [--shared DIR]
 
 #include "bench_common.h"
 
@@ -66,6 +67,8 @@ enum Figure : int {
   kRandomSample,  // per pose
   kJointForward,  // per joint
   kJointRandom,   // per joint
+  kForwardKept,   // per pose, keep_headers
+  kSeekKept,      // per pose, keep_headers
   kFigureCount
 };
 
@@ -76,6 +79,7 @@ struct Prepared {
   std::vector<std::byte> file;
   ClipView view;
   uint64_t block_bytes = 0;
+  size_t kept_bytes = 0;  // a keep_headers decoder's Decoder::bytes()
 };
 
 struct ClipResult {
@@ -257,6 +261,32 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
     };
     r.set(kJointRandom, measure_passes(random, nothing, seek_pieces, budget_ns));
   }
+  // The same forward pass and seeks with every block's header kept.
+  if (want("kept")) {
+    ClipSampler kept;
+    DecoderOptions keep;
+    keep.keep_headers = true;
+    check(kept.init(view, keep), label + ": sampler init (keep_headers)");
+    auto forward = [&](uint32_t c) {
+      const uint32_t first = c * kPosesPerPiece, end = std::min(frames, first + kPosesPerPiece);
+      for (uint32_t f = first; f < end; ++f) check(kept.sample(double(f) / rate, Looping::Clamp, Rounding::None, pose), label + ": sample");
+      g_sink = g_sink + pose[c % pose.size()].rotation.x;
+      return end - first;
+    };
+    auto evict_kept = [&] {
+      if (view.block_count() == 2)
+        check(kept.seek((format::kBlockFrames - 0.5) / rate, Looping::Clamp, Rounding::None, pose), "seek");
+    };
+    r.set(kForwardKept, measure_passes(forward, evict_kept, pieces(frames, kPosesPerPiece), budget_ns));
+    auto seeks = [&](uint32_t c) {
+      uint32_t first, end;
+      seek_range(c, first, end);
+      for (uint32_t i = first; i < end; ++i) check(kept.seek(times[i], Looping::Clamp, Rounding::None, pose), label + ": seek");
+      g_sink = g_sink + pose[0].translation.z;
+      return end - first;
+    };
+    r.set(kSeekKept, measure_passes(seeks, nothing, seek_pieces, budget_ns));
+  }
   return r;
 }
 
@@ -327,6 +357,10 @@ void print_clip(const Prepared& pc, const ClipResult& r) {
   row("random sample() (whole blocks): ns/pose", kRandomSample, NAN);
   row("sample_joint() forward: ns/joint", kJointForward, NAN);
   row("seek_joint() random: ns/joint", kJointRandom, NAN);
+  row("keep_headers: forward sample(): ns/pose", kForwardKept, acl.forward_ns);
+  row("keep_headers: random seek(): ns/pose", kSeekKept, acl.random_ns);
+  std::printf("\nkeep_headers: the decoder holds %zu bytes (the file: %zu); seek / forward %s.\n", pc.kept_bytes,
+              pc.file.size(), ratio(r.ns[kSeekKept] / r.ns[kForwardKept]).c_str());
   if (r.retried)
     std::printf("\nClipSampler returned BadArgument (retried) on %" PRIu64 " of %" PRIu64
                 " sample/sample_joint calls: the block-buffer eviction bug is back (docs/performance.md).\n",
@@ -350,8 +384,10 @@ void print_summary(const std::vector<Prepared>& clips, const std::vector<ClipRes
   std::printf("\n### Summary\n\nMedians, ns per block, pose or joint (p10: 10th percentile); ACL columns from the "
               "reference CSV; x = ACL / animz.\n\n");
   std::printf("| clip | joints | frames | block scalar | block sse2 | block avx2 | MB/s (best isa) | forward | "
-              "fwd p10 | ACL fwd | x | seek | seek p10 | ACL rnd | x | seek / fwd | fwd 60 Hz | joint fwd | joint rnd |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+              "fwd p10 | ACL fwd | x | seek | seek p10 | ACL rnd | x | seek / fwd | fwd 60 Hz | joint fwd | joint rnd | "
+              "kept: fwd | kept: seek | kept: seek / fwd | kept: bytes / file |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+              "---:|---:|\n");
   for (size_t i = 0; i < clips.size(); ++i) {
     const Prepared& pc = clips[i];
     const ClipResult& r = results[i];
@@ -359,14 +395,17 @@ void print_summary(const std::vector<Prepared>& clips, const std::vector<ClipRes
     double best = NAN;
     for (int k = 0; k < 3; ++k)
       if (std::isfinite(r.ns[kBlockScalar + k]) && !(r.ns[kBlockScalar + k] >= best)) best = r.ns[kBlockScalar + k];
-    std::printf("| %s | %u | %u | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
+    std::printf("| %s | %u | %u | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
                 pc.source->label.c_str(), pc.view.joint_count(), pc.view.frame_count(),
                 fmt(r.ns[kBlockScalar], 0).c_str(), fmt(r.ns[kBlockSse2], 0).c_str(), fmt(r.ns[kBlockAvx2], 0).c_str(),
                 fmt(mbps(pc, best), 0).c_str(), fmt(r.ns[kForward]).c_str(), fmt(r.p10[kForward]).c_str(),
                 fmt(acl.forward_ns, 0).c_str(), ratio(acl.forward_ns / r.ns[kForward]).c_str(),
                 fmt(r.ns[kSeek]).c_str(), fmt(r.p10[kSeek]).c_str(), fmt(acl.random_ns, 0).c_str(),
                 ratio(acl.random_ns / r.ns[kSeek]).c_str(), ratio(r.ns[kSeek] / r.ns[kForward]).c_str(),
-                fmt(r.ns[kForward60]).c_str(), fmt(r.ns[kJointForward]).c_str(), fmt(r.ns[kJointRandom]).c_str());
+                fmt(r.ns[kForward60]).c_str(), fmt(r.ns[kJointForward]).c_str(), fmt(r.ns[kJointRandom]).c_str(),
+                fmt(r.ns[kForwardKept]).c_str(), fmt(r.ns[kSeekKept]).c_str(),
+                ratio(r.ns[kSeekKept] / r.ns[kForwardKept]).c_str(),
+                fmt(double(pc.kept_bytes) / double(pc.file.size()), 2).c_str());
   }
 }
 
@@ -387,7 +426,7 @@ int main(int argc, char** argv) {
       g_only = argv[++i];
     } else {
       std::printf("usage: %s [clip files...] [--filter TEXT] [--budget-ms N] [--repeat N] [--seeks N]\n"
-                  "       [--only decode,forward,forward60,seek,random,joint] [--gltf-rate HZ] [--shared DIR]\n",
+                  "       [--only decode,forward,forward60,seek,random,joint,kept] [--gltf-rate HZ] [--shared DIR]\n",
                   argv[0]);
       return a == "--help" || a == "-h" ? 0 : 2;
     }
@@ -416,6 +455,11 @@ int main(int argc, char** argv) {
     Prepared& p = clips.back();
     check(ClipView::open(p.file, p.view), c.label + ": open");
     for (uint32_t b = 0; b < p.view.block_count(); ++b) p.block_bytes += p.view.block_range(b).size;
+    DecoderOptions keep;
+    keep.keep_headers = true;
+    Decoder kept;
+    check(kept.init(p.view, keep), c.label + ": decoder init (keep_headers)");
+    p.kept_bytes = kept.bytes();
   }
   if (clips.empty()) {
     std::fprintf(stderr, "no clips (looked in %s/data/acl and the Debian packages' folders)\n",

@@ -211,6 +211,25 @@ void check_bit_exact(const Clip& clip, const CompressSettings& settings = {}) {
     }
   }
 
+  // With every block's header kept, seeks (twice, from the kept header the second time) equal the reference.
+  {
+    ClipSampler kept;
+    DecoderOptions keep;
+    keep.keep_headers = true;
+    REQUIRE(kept.init(view, keep, rest) == Status::Ok);
+    CHECK(kept.decoder().bytes() > d.sampler.decoder().bytes());
+    std::vector<Transform> out(view.joint_count());
+    for (int pass = 0; pass < 2; ++pass)
+      for (uint32_t step = 0; step < 2 * view.frame_count(); ++step) {
+        const double t = step * 0.5 / view.sample_rate();
+        REQUIRE(kept.seek(t, Looping::Wrap, Rounding::None, out) == Status::Ok);
+        if (!same_bits(out, ref.pose(locate(view.frame_count(), view.sample_rate(), t, Looping::Wrap)))) {
+          bad.push_back("seek with kept headers, pass " + std::to_string(pass) + " at " + std::to_string(t));
+          break;
+        }
+      }
+  }
+
   // ClipSampler playback (and seek) equals the reference at every frame and midpoint.
   std::vector<Transform> pose(view.joint_count()), sought(view.joint_count());
   for (uint32_t step = 0; step < 2 * view.frame_count(); ++step) {
@@ -696,6 +715,10 @@ TEST_CASE("no allocation in decode or sample after init") {
   for (size_t i = 0; i < decoders.size(); ++i) REQUIRE(decoders[i].init(v, {true, supported_isas()[i]}) == Status::Ok);
   Decoder unchecked;
   REQUIRE(unchecked.init(v, {false, Isa::Auto}) == Status::Ok);
+  ClipSampler kept;  // every block's header kept: its slots are allocated at init, not on first use
+  DecoderOptions keep;
+  keep.keep_headers = true;
+  REQUIRE(kept.init(v, keep) == Status::Ok);
   BlockBuffer a, b;
   a.reserve(v);
   b.reserve(v);
@@ -731,6 +754,8 @@ TEST_CASE("no allocation in decode or sample after init") {
           sink += pose[n / 2].translation.y;
           failures += d.sampler.seek(t, l, r, pose) != Status::Ok;
           sink += pose[n / 2].rotation.x;
+          failures += kept.seek(t, l, r, pose) != Status::Ok;
+          sink += pose[n / 2].rotation.y;
         }
       for (uint32_t j = 0; j < n; ++j) {
         failures += d.sampler.sample_joint(t, Looping::Wrap, j, one) != Status::Ok;

@@ -109,9 +109,13 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
   header_bytes_ = uint32_t((header_bits + 7) / 8);
   setup_words_.assign(size_t(kSetupWords) * width, 0);
   setup_floats_.assign(size_t(kSetupFloats) * width, 0.0f);
-  block_words_.assign(size_t(kBlockWords) * width, 0);
-  block_floats_.assign(size_t(kBlockFloats) * width, 0.0f);
-  raw_.assign(groups_, 0);
+  // One set of per-block rows, or with keep_headers one per block.
+  const size_t slots = options.keep_headers ? clip.block_count() : 1;
+  block_words_.assign(size_t(kBlockWords) * width * slots, 0);
+  block_floats_.assign(size_t(kBlockFloats) * width * slots, 0.0f);
+  raw_.assign(size_t(groups_) * slots, 0);
+  kept_.assign(options.keep_headers ? clip.block_count() : 0, 0);
+  slot_ = 0;
   for (uint32_t lane = 0; lane < n; ++lane) {
     const uint32_t i = l.track_of_lane[lane];
     const AnimatedTrack& t = tracks_[i];
@@ -130,7 +134,10 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
 }
 
 kernels::LaneBlock Decoder::lane_block() {
-  return lane_rows(block_words_.data(), block_floats_.data(), raw_.data(), table_width(groups_));
+  const uint32_t width = table_width(groups_);
+  return lane_rows(block_words_.data() + size_t(slot_) * kBlockWords * width,
+                   block_floats_.data() + size_t(slot_) * kBlockFloats * width, raw_.data() + size_t(slot_) * groups_,
+                   width);
 }
 
 // Reads block b's rates and ranges into the per-lane state, checking that every sample lies inside the block.
@@ -143,9 +150,14 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
     if (checksum(p, bytes.size()) != range.checksum) return Status::ChecksumMismatch;
     verified_[b] = 1;
   }
-  // The same block from the same bytes again (scrubbing, a seek then playback): its header is parsed already.
-  if (b == parsed_block_ && p == parsed_data_) return Status::Ok;
-  parsed_block_ = kNoParse;
+  if (options_.keep_headers) {
+    slot_ = b;
+    if (kept_[b]) return Status::Ok;
+  } else {
+    // The same block from the same bytes again (scrubbing, a seek then playback): its header is parsed already.
+    if (b == parsed_block_ && p == parsed_data_) return Status::Ok;
+    parsed_block_ = kNoParse;
+  }
   const uint32_t n = uint32_t(tracks_.size());
   if (n == 0) return Status::Ok;
   const uint64_t first_sample = (uint64_t(header_bytes_) + uint64_t(n) * kRangeRecordBytes) * 8;
@@ -159,7 +171,7 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
                                  {sf, sf + 2 * width, sf + 4 * width, sf + 6 * width},
                                  {sf + width, sf + 3 * width, sf + 5 * width, sf + 7 * width}};
   kernels::kernels(isa_).parse({p, uint32_t(bytes.size())}, setup, blk, groups_);
-  if (bytes.size() < 8) std::memset(raw_.data(), 1, raw_.size());  // too small for 8-byte loads
+  if (bytes.size() < 8) std::memset(blk.raw, 1, groups_);  // too small for 8-byte loads
   // Samples follow in file order, each track's frames one after another.
   const uint32_t frames = clip_->block_frames(b);
   uint64_t bit = first_sample;
@@ -169,6 +181,7 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
     bit += uint64_t(frames) * blk.stride[lane];
   }
   if (bit > uint64_t(bytes.size()) * 8) return Status::Corrupt;
+  if (options_.keep_headers) kept_[b] = 1;
   parsed_block_ = b;
   parsed_data_ = p;
   return Status::Ok;
@@ -198,13 +211,14 @@ Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint
 size_t Decoder::bytes() const {
   return tracks_.size() * sizeof(AnimatedTrack) + lane_of_track_.size() * sizeof(uint32_t) + verified_.size() +
          (setup_words_.size() + block_words_.size()) * sizeof(uint32_t) +
-         (setup_floats_.size() + block_floats_.size()) * sizeof(float) + raw_.size();
+         (setup_floats_.size() + block_floats_.size()) * sizeof(float) + raw_.size() + kept_.size();
 }
 
 Status Decoder::block_rates(uint32_t b, std::span<const std::byte> bytes, std::span<uint8_t> rates) {
   if (rates.size() != tracks_.size()) return Status::BadArgument;
   if (Status s = parse(b, bytes); s != Status::Ok) return s;
-  for (uint32_t i = 0; i < rates.size(); ++i) rates[i] = uint8_t(block_words_[kRate * table_width(groups_) + lane_of_track_[i]]);
+  const uint32_t* rate = lane_block().rate;
+  for (uint32_t i = 0; i < rates.size(); ++i) rates[i] = uint8_t(rate[lane_of_track_[i]]);
   return Status::Ok;
 }
 

@@ -70,6 +70,11 @@ const char* isa_name(Isa isa);
 struct DecoderOptions {
   bool verify_checksums = true;  // each block's checksum is checked the first time this decoder decodes it
   Isa isa = Isa::Auto;
+  // Keep every block's parsed header, not only the last one: repeated random access (seeks, scrubbing,
+  // motion matching) then skips the header parse, which is most of a seek, at about 60 bytes per animated
+  // sub-track per block (Decoder::bytes(); 1.5x the compressed size of the CMU clips). Only for clips whose
+  // bytes stay in place and unchanged, such as a whole file in memory; not for streaming.
+  bool keep_headers = false;
 };
 
 // A decoding context. One per thread: it holds per-block scratch and the set of blocks already verified. After
@@ -100,7 +105,8 @@ class Decoder {
   const ClipView& clip() const { return *clip_; }
   std::span<const AnimatedTrack> tracks() const { return tracks_; }
   Isa isa() const { return isa_; }
-  // Heap bytes the decoder holds after init(): a byte per block and about 120 per animated sub-track.
+  // Heap bytes the decoder holds after init(): a byte per block and about 120 per animated sub-track (with
+  // keep_headers, about 60 more per animated sub-track per block).
   size_t bytes() const;
 
  private:
@@ -122,6 +128,8 @@ class Decoder {
   std::vector<uint32_t> setup_words_, block_words_;
   std::vector<float> setup_floats_, block_floats_;
   std::vector<uint8_t> raw_;
+  std::vector<uint8_t> kept_;  // keep_headers: the blocks whose rows are parsed
+  uint32_t slot_ = 0;          // the rows lane_block() gives: 0, or with keep_headers the block's own
   // The block whose header the tables hold, and the bytes it was read from.
   static constexpr uint32_t kNoParse = 0xffffffffu;
   uint32_t parsed_block_ = kNoParse;
