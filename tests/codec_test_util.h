@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "clip_surgery.h"
 #include "test_data.h"
 
 namespace animz::test {
@@ -65,33 +66,9 @@ inline std::vector<std::string> shared_acl_files() {
   return out;
 }
 
-// Frames [first, first + count) of a clip.
-inline Clip frames(const Clip& c, uint32_t first, uint32_t count) {
-  REQUIRE(first + count <= c.frame_count);
-  Clip out = c;
-  out.frame_count = count;
-  out.samples.assign(c.samples.begin() + ptrdiff_t(size_t(first) * c.joint_count()),
-                     c.samples.begin() + ptrdiff_t(size_t(first + count) * c.joint_count()));
-  return out;
-}
-
 // At most max_frames frames, in a sanitizer build only.
 inline Clip cut_when_sanitized(const Clip& c, uint32_t max_frames) {
   return kSanitized && c.frame_count > max_frames ? frames(c, 0, max_frames) : c;
-}
-
-// The first `joints` joints of a clip (parents come first, so this is a valid skeleton).
-inline Clip first_joints(const Clip& c, uint32_t joints) {
-  REQUIRE(joints <= c.joint_count());
-  Clip out = c;
-  out.skeleton.names.resize(joints);
-  out.skeleton.parents.resize(joints);
-  out.skeleton.rest.resize(joints);
-  out.joint_error.resize(joints);
-  out.samples.clear();
-  for (uint32_t f = 0; f < c.frame_count; ++f)
-    for (uint32_t j = 0; j < joints; ++j) out.samples.push_back(c.at(f, j));
-  return out;
 }
 
 // A big skeleton made of real joints: a new root with `copies` copies of the clip's whole skeleton under it

@@ -8,29 +8,13 @@
 #include <filesystem>
 #include <string>
 
+#include "../clip_surgery.h"
+
 using namespace animz;
+using animz::test::first_joints;
+using animz::test::frames;
 
 namespace {
-
-Clip frames(const Clip& c, uint32_t first, uint32_t count) {
-  Clip out = c;
-  out.frame_count = count;
-  out.samples.assign(c.samples.begin() + ptrdiff_t(size_t(first) * c.joint_count()),
-                     c.samples.begin() + ptrdiff_t(size_t(first + count) * c.joint_count()));
-  return out;
-}
-
-Clip first_joints(const Clip& c, uint32_t joints) {
-  Clip out = c;
-  out.skeleton.names.resize(joints);
-  out.skeleton.parents.resize(joints);
-  out.skeleton.rest.resize(joints);
-  out.joint_error.resize(joints);
-  out.samples.clear();
-  for (uint32_t f = 0; f < c.frame_count; ++f)
-    for (uint32_t j = 0; j < joints; ++j) out.samples.push_back(c.at(f, j));
-  return out;
-}
 
 Clip with_threshold(Clip c, float threshold) {
   for (JointError& e : c.joint_error) e.threshold = threshold;
