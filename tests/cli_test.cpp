@@ -1,10 +1,13 @@
 // The animz command-line tool, run as a subprocess: compress -> info -> verify -> decompress round trips on real
 // clips, exit codes and messages for wrong arguments and damaged files, and atomic output.
 #include <animz/compression/import.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -54,9 +57,11 @@ struct Scratch {
   std::string operator/(const std::string& name) const { return (dir / name).string(); }
 };
 
-// Runs `animz ARGS...` through the shell; prefix is shell text put before it (e.g. "ulimit -f 8;").
-Run run_animz(const Scratch& s, const std::vector<std::string>& args, const std::string& prefix = "") {
-  std::string cmd = prefix + " exec " + quote(ANIMZ_CLI);
+// Runs `animz ARGS...` through the shell; prefix is shell text put before it (e.g. "ulimit -f 8;"), wrapper a
+// command that runs it (e.g. "timeout 20").
+Run run_animz(const Scratch& s, const std::vector<std::string>& args, const std::string& prefix = "",
+              const std::string& wrapper = "") {
+  std::string cmd = prefix + " exec " + wrapper + " " + quote(ANIMZ_CLI);
   for (const std::string& a : args) cmd += " " + quote(a);
   const std::string out = s / ".stdout", err = s / ".stderr";
   cmd = "(" + cmd + ") >" + quote(out) + " 2>" + quote(err);
@@ -247,6 +252,74 @@ TEST_CASE("bad input files: exit 1 and a message naming the file") {
   CHECK(contains(r.err, "NoSuchJoint"));
 }
 
+TEST_CASE("non-regular, sparse, short and overlong inputs: one line naming the file, at once") {
+  Scratch s("hostile_inputs");
+  const std::string good = s / "walk.animz";
+  REQUIRE(run_animz(s, {"compress", kWalk, "-o", good}).code == 0);
+  const std::string bytes = read_text(good);
+  const std::string fifo = s / "fifo.animz";
+  REQUIRE(mkfifo(fifo.c_str(), 0600) == 0);
+  const std::string trailing = s / "trailing.animz";
+  std::ofstream(trailing, std::ios::binary) << bytes << "appended";
+  const std::string sparse = s / "sparse.animz";  // 6 GB of zeros behind a good header
+  std::ofstream(sparse, std::ios::binary) << bytes.substr(0, 64);
+  fs::resize_file(sparse, uint64_t(6) << 30);
+
+  struct Case {
+    std::string file, message;
+  };
+  const std::vector<Case> cases = {
+      {"/dev/zero", "/dev/zero: is a character device, not a regular file"},
+      {fifo, fifo + ": is a FIFO (named pipe), not a regular file"},
+      {s.dir.string(), s.dir.string() + ": is a folder"},
+      {trailing, trailing + ": 8 bytes after the end of the clip (the header says " + std::to_string(bytes.size()) +
+                     " bytes, the file has " + std::to_string(bytes.size() + 8) + ")"},
+      {sparse, sparse + ": " + std::to_string((uint64_t(6) << 30) - bytes.size()) + " bytes after the end of the clip"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.file);
+    // Under a timeout: a FIFO used to block forever, /dev/zero to grow without bound, the sparse file to be read
+    // for 55 s before bad_alloc.
+    const std::vector<std::vector<std::string>> commands = {{"info", c.file},
+                                                            {"verify", kWalk, c.file},
+                                                            {"decompress", c.file, "-o", s / "out.acl.sjson"},
+                                                            {"play", c.file, "--seconds", "0.1"},
+                                                            {"play", c.file, "--stream", "--seconds", "0.1"},
+                                                            {"play", c.file, "--mmap", "--seconds", "0.1"}};
+    for (const auto& args : commands) {
+      CAPTURE(args[0]);
+      CAPTURE(args.back());
+      const Run r = run_animz(s, args, "", "timeout 20");
+      CHECK(r.code == 1);
+      CHECK(contains(r.err, c.message));
+      CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    }
+  }
+  CHECK(!fs::exists(s / "out.acl.sjson"));
+}
+
+TEST_CASE("-o through a symlink writes its target; devices and '-' are written directly") {
+  Scratch s("outputs");
+  fs::create_directories(s.dir / "store");
+  const std::string target = s / "store/walk.animz";
+  std::ofstream(target) << "old";
+  fs::permissions(target, fs::perms(0600));
+  const std::string link = s / "walk.animz";
+  fs::create_symlink("store/walk.animz", link);
+  Run r = run_animz(s, {"compress", kWalk, "-o", link, "--csv", "/dev/null"});
+  REQUIRE(r.code == 0);
+  CHECK(fs::is_symlink(link));
+  CHECK(read_text(target).substr(0, 4) == "ANMZ");
+  CHECK((fs::status(target).permissions() & fs::perms::all) == fs::perms(0600));
+  CHECK(fs::is_character_file("/dev/null"));
+
+  // '-' is standard output: the bytes of the file, never a file named '-'.
+  r = run_animz(s, {"compress", kWalk, "-o", s / "copy.animz", "--csv", "-"});
+  REQUIRE(r.code == 0);
+  CHECK(contains(r.out, "input,clip,output,joints"));
+  CHECK(!fs::exists(s / "-"));
+}
+
 TEST_CASE("compress never leaves a half-written output") {
   animz::test::require_file(kCmu);
   Scratch s("atomic");
@@ -265,13 +338,6 @@ TEST_CASE("compress never leaves a half-written output") {
   CHECK(contains(r.err, file));
   only_the_old_file();
 
-  // Killed in the middle of the write (SIGXFSZ's default action): the old file is still whole under its name.
-  r = run_animz(s, {"compress", kCmu, "-o", file}, "ulimit -f 16;");
-  CHECK(r.code != 0);
-  CHECK(read_text(file) == old_bytes);
-  for (const auto& e : fs::directory_iterator(s.dir))
-    if (e.path().filename() != "clip.animz") fs::remove(e.path());  // the killed run's temporary file
-
   // A folder the tool cannot write to (root ignores permissions, so only for other users).
   if (geteuid() != 0) {
     fs::permissions(s.dir, fs::perms::owner_read | fs::perms::owner_exec);
@@ -282,10 +348,23 @@ TEST_CASE("compress never leaves a half-written output") {
     only_the_old_file();
   }
 
-  // And a successful run replaces it whole.
+  // Killed in the middle of the write (SIGXFSZ's default action): the old file is still whole under its name.
+  r = run_animz(s, {"compress", kCmu, "-o", file}, "ulimit -f 16;");
+  CHECK(r.code != 0);
+  CHECK(read_text(file) == old_bytes);
+  // The killed run's temporary file is named for what it was, and the next write to clip.animz removes it once
+  // it is stale (unlocked and unchanged for 10 s: backdated here).
+  for (const auto& e : fs::directory_iterator(s.dir))
+    if (e.path().filename() != "clip.animz") {
+      CHECK(e.path().filename().string().rfind(".clip.animz.animz-tmp.", 0) == 0);
+      fs::last_write_time(e.path(), fs::file_time_type::clock::now() - std::chrono::hours(1));
+    }
+
+  // And a successful run replaces it whole, leaving nothing else.
   r = run_animz(s, {"compress", kCmu, "-o", file});
   CHECK(r.code == 0);
   CHECK(read_text(file).substr(0, 4) == "ANMZ");
+  for (const auto& e : fs::directory_iterator(s.dir)) CHECK(e.path().filename() == "clip.animz");
 }
 
 TEST_CASE("verify exits 2 when the bound is broken") {

@@ -1,6 +1,7 @@
 // animz play: plays an .animz file in real time through animz::streaming, as a game would, and prints the
 // streamer's counters every second: blocks and bytes read, decode time, misses (poses held because a block was
 // late), failures, and resident memory. The poses themselves are computed and discarded.
+#include <animz/compression/file_io.h>
 #include <animz/streaming/player.h>
 #include <animz/streaming/source.h>
 #include <animz/streaming/streamer.h>
@@ -78,18 +79,8 @@ int cmd_play(std::span<const std::string> args) {
     s = streaming::open_streamed_file(path, source, &error);
   else if (mmap)
     s = streaming::open_mapped_file(path, source, &error);
-  else {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) {
-      std::cerr << "animz play: " << path << ": cannot open\n";
-      return kExitFailure;
-    }
-    std::vector<std::byte> bytes;
-    std::byte buf[1 << 16];
-    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) bytes.insert(bytes.end(), buf, buf + n);
-    std::fclose(f);
-    source = streaming::memory_source(std::move(bytes));
-  }
+  else
+    source = streaming::memory_source(read_animz_file(path));  // header first, as info and verify read it
   if (s != Status::Ok) {
     std::cerr << "animz play: " << error.message << "\n";
     return kExitFailure;

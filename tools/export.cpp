@@ -15,13 +15,9 @@ namespace animz::cli {
 std::unique_ptr<AnimzFile> open_animz(const std::string& path) {
   auto file = std::make_unique<AnimzFile>();
   file->path = path;
-  if (std::filesystem::is_directory(path)) throw Error(path + ": is a folder, not an .animz file");
-  file->bytes = read_file(path);
+  // Header first, then exactly the bytes it gives: the tools read blocks from them, so all must be here.
+  file->bytes = read_animz_file(path);
   if (const Status s = ClipView::open(file->bytes, file->view); s != Status::Ok) throw Error(path + ": " + describe(s));
-  // open() needs only the metadata; the tools read blocks from the same bytes, so the whole file must be here.
-  if (file->view.size() < file->view.file_size())
-    throw Error(path + ": " + describe(Status::Truncated) + " (" + std::to_string(file->view.size()) + " of " +
-                std::to_string(file->view.file_size()) + " bytes)");
   return file;
 }
 

@@ -22,8 +22,8 @@ struct AnimzFile {
   ClipView view;
 };
 
-// Reads and validates path (header, sections, checksum, and that every block is in the file). Throws Error
-// "path: <what is wrong>".
+// Reads path header first (read_animz_file: refuses non-regular files, short files and trailing bytes before
+// reading more than 64 bytes) and validates it (ClipView::open). Throws Error "path: <what is wrong>".
 std::unique_ptr<AnimzFile> open_animz(const std::string& path);
 
 // The skeleton embedded in the file (kFlagSkeleton); the file must have one.

@@ -30,14 +30,30 @@ const char* describe(Status s) {
   return "unknown status";
 }
 
-Status ClipView::open(std::span<const std::byte> bytes, ClipView& out) {
-  out = ClipView{};
-  const std::byte* p = bytes.data();
-  const uint64_t size = bytes.size();
+Status ClipView::peek_sizes(std::span<const std::byte> header, uint32_t& metadata_size, uint64_t& file_size) {
+  metadata_size = 0;
+  file_size = 0;
+  const std::byte* p = header.data();
+  const uint64_t size = header.size();
   if (size < 4 || std::memcmp(p, kMagic, 4) != 0) return size < 4 ? Status::Truncated : Status::BadMagic;
   if (size < kHeaderSize) return Status::Truncated;
   if (load<uint16_t>(p + kVersionOffset) != kVersion) return Status::UnsupportedVersion;
   if (load<uint16_t>(p + kHeaderSizeOffset) != kHeaderSize) return Status::Corrupt;
+  const uint32_t m = load<uint32_t>(p + kMetadataSizeOffset);
+  const uint64_t f = load<uint64_t>(p + kFileSizeOffset);
+  if (m < kHeaderSize || f < m) return Status::Corrupt;
+  metadata_size = m;
+  file_size = f;
+  return Status::Ok;
+}
+
+Status ClipView::open(std::span<const std::byte> bytes, ClipView& out) {
+  out = ClipView{};
+  const std::byte* p = bytes.data();
+  const uint64_t size = bytes.size();
+  uint32_t metadata_size = 0;
+  uint64_t file_size = 0;
+  if (const Status s = peek_sizes(bytes, metadata_size, file_size); s != Status::Ok) return s;
 
   ClipView v;
   v.bytes_ = p;
@@ -49,8 +65,8 @@ Status ClipView::open(std::span<const std::byte> bytes, ClipView& out) {
   v.block_count_ = load<uint32_t>(p + kBlockCountOffset);
   v.animated_count_ = load<uint32_t>(p + kAnimatedCountOffset);
   v.constant_count_ = load<uint32_t>(p + kConstantCountOffset);
-  v.metadata_size_ = load<uint32_t>(p + kMetadataSizeOffset);
-  v.file_size_ = load<uint64_t>(p + kFileSizeOffset);
+  v.metadata_size_ = metadata_size;
+  v.file_size_ = file_size;
   v.skeleton_hash_ = load<uint64_t>(p + kSkeletonHashOffset);
   const uint32_t skeleton_offset = load<uint32_t>(p + kSkeletonOffset);
 
@@ -59,7 +75,6 @@ Status ClipView::open(std::span<const std::byte> bytes, ClipView& out) {
   if (!std::isfinite(v.sample_rate_) || !(v.sample_rate_ > 0.0f)) return Status::Corrupt;
   if (v.block_count_ != (uint64_t(v.frame_count_) + kBlockFrames - 1) / kBlockFrames) return Status::Corrupt;
   if (uint64_t(v.animated_count_) + v.constant_count_ > uint64_t(v.joint_count_) * 3) return Status::Corrupt;
-  if (v.metadata_size_ < kHeaderSize || v.file_size_ < v.metadata_size_) return Status::Corrupt;
   if (size < v.metadata_size_) return Status::Truncated;
 
   if (metadata_checksum(p, v.metadata_size_) != load<uint32_t>(p + kMetadataChecksumOffset))

@@ -74,7 +74,7 @@ std::unique_ptr<App> make_app(const Options& options, int width, int height) {
   size_t clip = options.clip.empty() ? 0 : app->clip_from_option(options.clip);
   std::vector<std::byte> compressed;
   if (!options.compressed.empty()) {
-    compressed = read_file(options.compressed);
+    compressed = read_animz_file(options.compressed);
     if (options.clip.empty()) {
       const int match = find_matching_clip(compressed, clips);
       if (match < 0) throw Error(options.compressed + ": fits no clip of " + options.source + " (joint or frame count)");

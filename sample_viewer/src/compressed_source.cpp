@@ -86,7 +86,7 @@ std::unique_ptr<PoseSource> decode_source(std::vector<std::byte> bytes, const Cl
 }
 
 std::unique_ptr<PoseSource> open_compressed(const std::string& path, const Clip& clip) {
-  return decode_source(read_file(path), clip, std::filesystem::path(path).filename().string());
+  return decode_source(read_animz_file(path), clip, std::filesystem::path(path).filename().string());
 }
 
 std::vector<std::byte> compress_bytes(const Clip& clip, float threshold, CompressStats* stats) {

@@ -75,8 +75,16 @@ class FileBase : public Source {
  protected:
   Status open_fd(const std::string& path, StreamError& error) {
     path_ = path;
-    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    // Non-blocking, so that a FIFO is refused at once instead of waiting for a writer.
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
     if (fd_ < 0) return error.set(Status::IoError, "%s: cannot open: %s", path.c_str(), std::strerror(errno));
+    struct stat st;
+    if (::fstat(fd_, &st) != 0) return error.set(Status::IoError, "%s: fstat failed: %s", name(), std::strerror(errno));
+    if (!S_ISREG(st.st_mode))
+      return error.set(Status::IoError, "%s: is %s, not a regular file", name(),
+                       S_ISDIR(st.st_mode) ? "a folder" : S_ISFIFO(st.st_mode) ? "a FIFO (named pipe)"
+                                                        : S_ISCHR(st.st_mode)  ? "a character device"
+                                                                               : "not a regular file");
     return Status::Ok;
   }
 

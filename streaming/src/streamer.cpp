@@ -13,12 +13,6 @@ using namespace detail;
 
 namespace {
 
-uint32_t load_u32(const std::byte* p) {
-  uint32_t v;
-  std::memcpy(&v, p, 4);
-  return v;
-}
-
 StreamError& pick(StreamError* error, StreamError& local) { return error ? *error : local; }
 
 }  // namespace
@@ -95,10 +89,13 @@ Status Streamer::open_clip(std::unique_ptr<Source> source, StreamClip*& out, Str
                  format::kHeaderSize);
   std::byte header[format::kHeaderSize];
   if (Status s = source->read(0, header, e); s != Status::Ok) return s;
-  if (std::memcmp(header, format::kMagic, 4) != 0) return e.set(Status::BadMagic, "%s: not an animz clip (bad magic)", name);
-  const uint32_t metadata_size = load_u32(header + format::kMetadataSizeOffset);
-  if (metadata_size < format::kHeaderSize)
-    return e.set(Status::Corrupt, "%s: metadata size %u is smaller than the header", name, metadata_size);
+  uint32_t metadata_size = 0;
+  uint64_t file_size = 0;
+  if (Status s = ClipView::peek_sizes(header, metadata_size, file_size); s != Status::Ok)
+    return e.set(s, "%s: %s (in the 64-byte header)", name, describe(s));
+  if (size > file_size)  // what the tools report too: bytes nobody wrote are not ignored silently
+    return e.set(Status::Corrupt, "%s: %llu bytes after the end of the clip (the header says %llu bytes, the file has %llu)",
+                 name, (unsigned long long)(size - file_size), (unsigned long long)file_size, (unsigned long long)size);
   if (metadata_size > size)
     return e.set(Status::Truncated, "%s: %llu bytes, but its metadata alone is %u bytes", name, (unsigned long long)size,
                  metadata_size);

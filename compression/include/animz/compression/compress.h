@@ -2,6 +2,7 @@
 #pragma once
 
 #include <animz/compression/clip.h>
+#include <animz/compression/file_io.h>  // read_file, write_file_atomic (they lived here first)
 
 #include <cstddef>
 #include <cstdint>
@@ -39,12 +40,5 @@ struct CompressStats {
 // float32 cannot rebuild W there, and CompressStats::max_error reports by how much. Validates the clip first. Throws
 // Error on invalid input. Cost: roughly O(frames x joints x depth), in parallel over 16-frame blocks.
 std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settings = {}, CompressStats* stats = nullptr);
-
-// Writes bytes to path through a temporary file in the same folder and a rename, so a crash or an
-// interrupted run never leaves a half-written file and never destroys an existing one. Throws Error.
-void write_file_atomic(const std::string& path, const std::vector<std::byte>& bytes);
-
-// Reads a whole file. Throws Error naming the path.
-std::vector<std::byte> read_file(const std::string& path);
 
 }  // namespace animz

@@ -52,6 +52,12 @@ class ClipView {
   // view. Cost: O(joints + blocks), no allocation.
   static Status open(std::span<const std::byte> bytes, ClipView& out);
 
+  // What the first format::kHeaderSize bytes of a file say its size is, after the checks open() makes on them
+  // (magic, version, header size, metadata_size >= header and <= file_size). Lets a reader fetch exactly the
+  // bytes a file claims, and report a short file or trailing bytes, before reading the rest. Truncated when
+  // header holds fewer than kHeaderSize bytes. Safe for untrusted input; O(1).
+  static Status peek_sizes(std::span<const std::byte> header, uint32_t& metadata_size, uint64_t& file_size);
+
   uint32_t joint_count() const { return joint_count_; }
   uint32_t frame_count() const { return frame_count_; }
   uint32_t block_count() const { return block_count_; }
