@@ -379,3 +379,51 @@ TEST_CASE("verify exits 2 when the bound is broken") {
   r = run_animz(s, {"verify", kCmu, file, "--threshold", "50"});
   CHECK(r.code == 0);
 }
+
+TEST_CASE("play: options past their limits exit 2 at once; a clip of 0-byte blocks plays from every source") {
+  Scratch s("play_limits");
+  const std::string regression =
+      std::string(ANIMZ_SOURCE_DIR) + "/tests/regressions/ubsan-block-rates-null-memcpy-no-animated-tracks.animz";
+  const struct {
+    std::vector<std::string> args;
+    const char* message;
+  } cases[] = {
+      {{"--players", "100000"}, "--players 100000 is outside 1 to 16384"},
+      {{"--threads", "100000"}, "--threads 100000 is outside 1 to 64"},
+      {{"--ring", "1"}, "--ring 1 is outside 2 to 32"},
+      {{"--rate", "0.001"}, "--rate 0.001 is outside 1 to 1000"},
+  };
+  for (const auto& c : cases) {
+    std::vector<std::string> args = {"play", regression, "--seconds", "60"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    CAPTURE(c.message);
+    const Run r = run_animz(s, args);
+    CHECK(r.code == 2);
+    CHECK(contains(r.err, c.message));
+  }
+  // Every track constant or at rest: blocks of 0 bytes (a null pointer into memcpy, caught by UBSan, before).
+  for (const char* source : {"", "--mmap", "--stream"}) {
+    CAPTURE(source);
+    std::vector<std::string> args = {"play", regression, "--seconds", "0.2", "--speed", "-1", "--loop"};
+    if (*source) args.push_back(source);
+    const Run r = run_animz(s, args);
+    CHECK(r.code == 0);
+    CHECK(contains(r.out, " 0 failures"));
+  }
+}
+
+TEST_CASE("play: the CGE soldier's standing clip (every track constant) plays from every source") {
+  ANIMZ_REQUIRE_SHARED();
+  const std::string clip = animz::test::shared_dir() + "/data/acl-cge/cge_soldier1_stand_30hz.acl.sjson";
+  animz::test::require_file(clip);
+  Scratch s("play_soldier");
+  REQUIRE(run_animz(s, {"compress", clip, "-o", s / "s.animz"}).code == 0);
+  for (const char* source : {"", "--mmap", "--stream"}) {
+    CAPTURE(source);
+    std::vector<std::string> args = {"play", s / "s.animz", "--seconds", "0.2"};
+    if (*source) args.push_back(source);
+    const Run r = run_animz(s, args);
+    CHECK(r.code == 0);
+    CHECK(contains(r.out, " 0 failures"));
+  }
+}

@@ -12,10 +12,13 @@
 #include <animz/streaming/source.h>
 #include <animz/streaming/streamer.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <functional>
 #include <map>
 #include <random>
@@ -23,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include "test_data.h"
@@ -513,6 +517,164 @@ TEST_CASE("streaming: a file that shrinks while mapped or streamed gives Truncat
     p->seek(50.0 / 120.0);
     REQUIRE(wait_ready(*p));
     CHECK(p->sample(pose) == Status::Ok);
+  }
+}
+
+// The race itself. A writer thread cuts the file mid-page and writes its tail back, over and over, while looping
+// players run through it at speed 30 with rings of 2 and a second source of the same kind reads random blocks
+// (singly and in batches of 8) as fast as it can. Reading a mapped page the file no longer covers would raise
+// SIGBUS and kill the test; every read must instead be Ok or Truncated, every pose that comes out Ok must be the
+// in-memory pose bit for bit (a block read half-cut fails its checksum, it never plays), and once the writer
+// stops every player plays exactly again. It runs ANIMZ_STREAM_RACE_SECONDS per source (default 1; the long run
+// in docs/streaming.md is 30). The time only bounds the loop; nothing asserts how fast anything was.
+TEST_CASE("streaming: a file cut and restored over and over under players never raises a signal") {
+  const std::vector<std::byte>& bytes = small_file(false);
+  const char* env = std::getenv("ANIMZ_STREAM_RACE_SECONDS");
+  const double seconds = env ? std::max(0.1, std::atof(env)) : 1.0;
+  ClipView view;
+  REQUIRE(ClipView::open(bytes, view) == Status::Ok);
+  const uint64_t cut = bytes.size() * 45 / 100 | 1;  // mid-page, mid-block
+  for (Kind kind : {Kind::Mapped, Kind::Streamed}) {
+    CAPTURE(kind_name(kind));
+    TempFile file(kind == Kind::Mapped ? "stream_race_map" : "stream_race_file", bytes);
+    StreamerOptions so;
+    so.max_reads_in_flight = 8;
+    so.staging_buffers = 32;
+    Rig rig(make_source(kind, bytes, file.path), so);
+    std::unique_ptr<Source> hammer_source = make_source(kind, bytes, file.path);
+
+    std::atomic<bool> stop{false};
+    std::atomic<uint64_t> cycles{0};
+    std::thread writer([&] {
+      const int fd = ::open(file.path.c_str(), O_WRONLY);
+      REQUIRE(fd >= 0);
+      while (!stop.load()) {
+        REQUIRE(::ftruncate(fd, off_t(cut)) == 0);
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+        const ssize_t n = ::pwrite(fd, bytes.data() + cut, bytes.size() - cut, off_t(cut));
+        REQUIRE(n == ssize_t(bytes.size() - cut));
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+        cycles.fetch_add(1);
+      }
+      ::close(fd);
+    });
+    uint64_t hammer_ok = 0, hammer_truncated = 0, hammer_other = 0, batched = 0;
+    std::thread hammer([&] {
+      std::mt19937 rng(7);
+      std::vector<std::byte> buffers(8 * 65536);
+      StreamError e;
+      while (!stop.load()) {
+        ReadRange ranges[8];
+        for (size_t i = 0; i < 8; ++i) {
+          const BlockRange r = view.block_range(uint32_t(rng() % view.block_count()));
+          ranges[i] = {r.offset, std::span(buffers).subspan(i * 65536, r.size)};
+        }
+        batched += hammer_source->read_many(ranges);
+        for (const ReadRange& r : ranges) {
+          const Status st = hammer_source->read(r.offset, r.out, e);
+          (st == Status::Ok ? hammer_ok : st == Status::Truncated ? hammer_truncated : hammer_other)++;
+        }
+      }
+    });
+
+    std::vector<std::unique_ptr<Player>> players;
+    std::vector<std::unique_ptr<Reference>> refs;
+    for (int i = 0; i < 16; ++i) {
+      PlayerOptions o;
+      o.ring_blocks = 2;
+      o.looping = Looping::Wrap;
+      o.speed = i % 4 == 3 ? -30.0f : 30.0f;
+      o.start_time = view.duration() * i / 16;
+      players.push_back(rig.player(o));
+      refs.push_back(std::make_unique<Reference>(bytes));
+    }
+    std::vector<Transform> got(view.joint_count()), want(view.joint_count());
+    std::map<Status, uint64_t> statuses;
+    uint64_t mismatches = 0, seeks = 0;
+    std::mt19937 rng(11);
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      for (size_t i = 0; i < players.size(); ++i) {
+        Player& p = *players[i];
+        p.update(1.0 / 60);
+        const Status st = p.sample(got);
+        ++statuses[st];
+        if (st == Status::Ok) {
+          REQUIRE(refs[i]->sampler.sample(p.time(), Looping::Wrap, Rounding::None, want) == Status::Ok);
+          mismatches += !same_bits(got, want);
+        } else if (st != Status::NotReady) {
+          p.seek(view.duration() * double(rng() % 1000) / 1000.0);  // a failed block stays failed until a seek
+          ++seeks;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    stop.store(true);
+    writer.join();
+    hammer.join();
+
+    std::string summary;
+    for (const auto& [st, n] : statuses) summary += std::string(describe(st)) + " " + std::to_string(n) + ", ";
+    MESSAGE(std::string(kind_name(kind)) << ": " << cycles.load() << " cut/restore cycles in " << seconds << " s; poses: "
+                            << summary << mismatches << " wrong, " << seeks << " re-seeks; direct reads: "
+                            << hammer_ok << " ok, " << hammer_truncated << " truncated, " << batched
+                            << " batched; streamer failures " << rig.streamer.counters().failures);
+    CHECK(cycles.load() > 0);
+    CHECK(mismatches == 0);
+    CHECK(hammer_other == 0);
+    CHECK(hammer_ok > 0);
+    CHECK(hammer_truncated > 0);  // the race was run: reads did meet the cut file
+    for (const auto& [st, n] : statuses) {
+      CAPTURE(describe(st));
+      CHECK((st == Status::Ok || st == Status::NotReady || st == Status::Truncated ||
+             st == Status::ChecksumMismatch));
+    }
+    // The file is whole again: every player plays exactly.
+    for (size_t i = 0; i < players.size(); ++i) {
+      players[i]->seek(view.duration() * double(i) / 16);
+      REQUIRE(wait_ready(*players[i]));
+      REQUIRE(players[i]->sample(got) == Status::Ok);
+      REQUIRE(refs[i]->sampler.sample(players[i]->time(), Looping::Wrap, Rounding::None, want) == Status::Ok);
+      CHECK(same_bits(got, want));
+    }
+  }
+}
+
+// A clip with no animated sub-track (every track constant or at rest) has 0-byte blocks: every source plays it
+// (under UBSan this was a null pointer passed to memcpy, in the memory and mapped sources).
+TEST_CASE("streaming: a clip of 0-byte blocks plays from every source") {
+  const std::string path = std::string(ANIMZ_SOURCE_DIR) + "/tests/regressions/ubsan-block-rates-null-memcpy-no-animated-tracks.animz";
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE(in);
+  std::vector<char> c((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::byte> bytes(c.size());
+  std::memcpy(bytes.data(), c.data(), c.size());
+  Reference ref(bytes);
+  REQUIRE(ref.view.animated_count() == 0);
+  REQUIRE(ref.view.block_count() > 0);
+  for (uint32_t b = 0; b < ref.view.block_count(); ++b) REQUIRE(ref.view.block_range(b).size == 0);
+  TempFile file("stream_empty_blocks", bytes);
+  for (Kind kind : {Kind::Memory, Kind::Mapped, Kind::Streamed}) {
+    CAPTURE(kind_name(kind));
+    Rig rig(make_source(kind, bytes, file.path));
+    for (float speed : {1.0f, -1.0f}) {
+      PlayerOptions o;
+      o.speed = speed;
+      auto p = rig.player(o);
+      CHECK(play_exact(*p, ref, 20, 1.0 / 60, [&](int) { return speed; }) == 0);
+      p->seek(ref.view.duration() / 2);
+      REQUIRE(wait_ready(*p));
+    }
+    CHECK(rig.streamer.counters().failures == 0);
+  }
+  // Reads of 0 bytes, into no buffer at all.
+  for (Kind kind : {Kind::Memory, Kind::Mapped, Kind::Streamed}) {
+    CAPTURE(kind_name(kind));
+    std::unique_ptr<Source> s = make_source(kind, bytes, file.path);
+    StreamError e;
+    CHECK(s->read(0, {}, e) == Status::Ok);
+    CHECK(s->read(bytes.size(), {}, e) == Status::Ok);
+    CHECK(s->read(bytes.size() + 1, {}, e) == Status::Truncated);
   }
 }
 

@@ -56,16 +56,27 @@ int cmd_play(std::span<const std::string> args) {
   p.flag("--loop", "wrap around the clip's ends (default: stop at the end)", &loop);
   p.number("--start", "T", "a time in seconds", "clip time to start at (default 0, or the end when S < 0)", &start,
            NonNegative);
-  p.number("--players", "P", "a whole number", "players over the same clip, starts spread over it (default 1)",
+  p.number("--players", "P", "a whole number", "players over the same clip, starts spread over it (default 1, at most 16384)",
            &players, Positive);
-  p.number("--ring", "N", "a whole number", "decoded blocks per player (default 4)", &ring, Positive);
-  p.number("--rate", "HZ", "a rate in Hz", "updates per second (default 60)", &rate, Positive);
-  p.number("--threads", "T", "a whole number", "decode worker threads (default 1)", &threads, Positive);
+  p.number("--ring", "N", "a whole number", "decoded blocks per player (2 to 32, default 4)", &ring, Positive);
+  p.number("--rate", "HZ", "a rate in Hz", "updates per second (1 to 1000, default 60)", &rate, Positive);
+  p.number("--threads", "T", "a whole number", "decode worker threads (default 1, at most 64)", &threads, Positive);
   if (auto code = p.parse(args)) return *code;
   if (files.size() != 1) {
     std::cerr << "animz play: expected one FILE, got " << files.size() << "\n(see 'animz play --help')\n";
     return kExitUsage;
   }
+  // Past these nothing plays in real time (the streaming bench sustains about 8,000 players on 2 cores), and
+  // 100,000 players or threads only exhaust memory: refuse at once.
+  auto out_of = [](const char* option, double value, double low, double high) {
+    if (value >= low && value <= high) return false;
+    std::cerr << "animz play: " << option << " " << value << " is outside " << low << " to " << high
+              << "\n(see 'animz play --help')\n";
+    return true;
+  };
+  if (out_of("--players", players, 1, 16384) || out_of("--threads", threads, 1, 64) || out_of("--ring", ring, 2, 32) ||
+      out_of("--rate", rate, 1, 1000))
+    return kExitUsage;
   if (stream && mmap) {
     std::cerr << "animz play: --stream and --mmap exclude each other\n(see 'animz play --help')\n";
     return kExitUsage;

@@ -11,6 +11,7 @@
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 namespace animz::streaming {
@@ -42,7 +43,7 @@ class MemorySource final : public Source {
     if (!fits(offset, out.size(), bytes_.size()))
       return error.set(Status::Truncated, "<memory>: bytes [%llu, %llu) are past its end (%zu bytes)",
                        (unsigned long long)offset, (unsigned long long)(offset + out.size()), bytes_.size());
-    std::memcpy(out.data(), bytes_.data() + offset, out.size());
+    if (!out.empty()) std::memcpy(out.data(), bytes_.data() + offset, out.size());  // a 0-byte block may have no data()
     return Status::Ok;
   }
   std::span<const std::byte> direct(uint64_t offset, uint64_t size) const override {
@@ -100,6 +101,7 @@ class FileBase : public Source {
 
   // pread until done; a short read means the file ended.
   Status pread_all(uint64_t offset, std::span<std::byte> out, StreamError& error) {
+    if (out.empty()) return check_range(offset, 0, error);
     size_t done = 0;
     while (done < out.size()) {
       const ssize_t n = ::pread(fd_, out.data() + done, out.size() - done, off_t(offset + done));
@@ -144,6 +146,12 @@ class StreamedFileSource final : public FileBase {
   const char* kind() const override { return "file"; }
 };
 
+// The mapping is never read by the CPU directly: a page of a file cut under its mapping raises SIGBUS when
+// touched, at any moment (the file can be cut between any check and the copy). Instead the kernel copies out of
+// the mapping with process_vm_readv on our own process, which walks the page tables like a debugger would: a
+// page past the file's end fails the call with EFAULT (or a short count), no signal. One call copies a whole
+// batch of blocks (read_many). Where the call is not allowed (a seccomp filter, a kernel without
+// CONFIG_CROSS_MEMORY_ATTACH) the source reads with pread instead, found once at open.
 class MappedFileSource final : public FileBase {
  public:
   ~MappedFileSource() override {
@@ -162,16 +170,27 @@ class MappedFileSource final : public FileBase {
     }
     map_ = static_cast<std::byte*>(p);
     ::madvise(map_, map_size_, MADV_RANDOM);
+    // Probe the copy on the first byte (which may itself be cut by now: then pread is as good a way to fail).
+    pid_ = ::getpid();
+    std::byte probe;
+    iovec local{&probe, 1}, remote{map_, 1};
+    use_pread_ = ::process_vm_readv(pid_, &local, 1, &remote, 1, 0) != 1;
     return Status::Ok;
   }
 
   Status read(uint64_t offset, std::span<std::byte> out, StreamError& error) override {
-    // The size check comes first, so that no page past the file's current end is touched (that would be SIGBUS).
+    if (out.empty()) return check_range(offset, 0, error);
+    // Past the mapping (the file grew since open), or no process_vm_readv: the kernel's file read.
+    if (use_pread_ || !fits(offset, out.size(), map_size_)) return pread_all(offset, out, error);
+    const ReadRange one{offset, out};
+    if (copy(std::span(&one, 1)) == 1) return Status::Ok;
+    // The mapping has a hole where the file was cut; say how long the file is now.
     if (Status s = check_range(offset, out.size(), error); s != Status::Ok) return s;
-    if (!fits(offset, out.size(), map_size_)) return pread_all(offset, out, error);  // the file grew: not mapped
-    std::memcpy(out.data(), map_ + offset, out.size());
-    return Status::Ok;
+    return error.set(Status::Truncated, "%s: bytes [%llu, %llu) were cut off while being read (the file is back to "
+                     "covering them now)", name(), (unsigned long long)offset, (unsigned long long)(offset + out.size()));
   }
+
+  size_t read_many(std::span<const ReadRange> ranges) override { return use_pread_ ? 0 : copy(ranges); }
 
   void advise(uint64_t offset, uint64_t size, Access access) override {
     if (!map_ || !fits(offset, size, map_size_) || size == 0) return;
@@ -186,8 +205,39 @@ class MappedFileSource final : public FileBase {
   const char* kind() const override { return "mmap"; }
 
  private:
+  // Copies the leading ranges that lie inside the mapping, up to kBatch per system call; returns how many
+  // were copied whole. A page the file no longer covers stops the copy there.
+  size_t copy(std::span<const ReadRange> ranges) {
+    constexpr size_t kBatch = 64;  // well under IOV_MAX (1024)
+    size_t done = 0;
+    while (done < ranges.size()) {
+      iovec local[kBatch], remote[kBatch];
+      size_t n = 0, want = 0;
+      for (; n < kBatch && done + n < ranges.size(); ++n) {
+        const ReadRange& r = ranges[done + n];
+        if (!fits(r.offset, r.out.size(), map_size_)) break;
+        local[n] = {r.out.data(), r.out.size()};
+        remote[n] = {map_ + r.offset, r.out.size()};
+        want += r.out.size();
+      }
+      if (n == 0) break;
+      ssize_t got;
+      do got = ::process_vm_readv(pid_, local, n, remote, n, 0);
+      while (got < 0 && errno == EINTR);
+      if (got == ssize_t(want)) {
+        done += n;
+        continue;
+      }
+      for (size_t i = 0; i < n && got >= ssize_t(local[i].iov_len); ++i, ++done) got -= ssize_t(local[i].iov_len);
+      break;
+    }
+    return done;
+  }
+
   std::byte* map_ = nullptr;
   size_t map_size_ = 0;
+  pid_t pid_ = 0;
+  bool use_pread_ = false;
 };
 
 }  // namespace

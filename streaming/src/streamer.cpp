@@ -32,6 +32,13 @@ Status Streamer::start(const StreamerOptions& options, StreamError* error) {
   if (m.running.load()) return e.set(Status::BadArgument, "streamer: already started");
   if (options.decode_threads == 0 || options.max_reads_in_flight == 0 || options.queue_capacity == 0)
     return e.set(Status::BadArgument, "streamer: decode_threads, max_reads_in_flight and queue_capacity must be > 0");
+  if (options.decode_threads > kMaxDecodeThreads || options.max_reads_in_flight > kMaxReadsInFlight ||
+      options.staging_buffers > kMaxStagingBuffers || options.queue_capacity > kMaxQueueCapacity)
+    return e.set(Status::BadArgument,
+                 "streamer: at most %u decode_threads, %u max_reads_in_flight, %u staging_buffers and %u "
+                 "queue_capacity (asked %u, %u, %u, %u)", kMaxDecodeThreads, kMaxReadsInFlight, kMaxStagingBuffers,
+                 kMaxQueueCapacity, options.decode_threads, options.max_reads_in_flight, options.staging_buffers,
+                 options.queue_capacity);
   if (options.staging_buffers < options.max_reads_in_flight)
     return e.set(Status::BadArgument, "streamer: staging_buffers (%u) must be at least max_reads_in_flight (%u)",
                  options.staging_buffers, options.max_reads_in_flight);
@@ -349,8 +356,14 @@ void Streamer::Impl::io_main() {
   const uint32_t k = options.max_reads_in_flight;
   std::vector<Request> batch;
   std::vector<int32_t> batch_staging;
+  std::vector<uint8_t> batch_done;  // read already, by a Source::read_many of its source's blocks
+  std::vector<ReadRange> ranges;
+  std::vector<size_t> range_index;
   batch.reserve(k);
   batch_staging.reserve(k);
+  batch_done.reserve(k);
+  ranges.reserve(k);
+  range_index.reserve(k);
   StreamError error;
   auto to_decoder = [this](const Request& r, int32_t staging_index, std::span<const std::byte> bytes) {
     {
@@ -447,12 +460,30 @@ void Streamer::Impl::io_main() {
         const BlockRange range = q.clip->view().block_range(q.block);
         q.clip->source().advise(range.offset, range.size, Access::Soon);
       }
+    auto destination = [&](size_t i) {
+      const uint32_t size = batch[i].clip->view().block_range(batch[i].block).size;
+      return std::span<std::byte>(staging[size_t(batch_staging[i])].data(), size);
+    };
+    batch_done.assign(batch.size(), 0);
     for (size_t i = 0; i < batch.size(); ++i) {
       const Request& q = batch[i];
       const BlockRange range = q.clip->view().block_range(q.block);
-      const std::span<std::byte> dst(staging[size_t(batch_staging[i])].data(), range.size);
+      const std::span<std::byte> dst = destination(i);
+      Source& source = q.clip->source();
+      if (!batch_done[i] && i + 1 < batch.size()) {
+        // This block and the batch's later ones from the same source, in one call where the source can.
+        ranges.clear();
+        range_index.clear();
+        for (size_t j = i; j < batch.size(); ++j)
+          if (!batch_done[j] && &batch[j].clip->source() == &source) {
+            ranges.push_back({batch[j].clip->view().block_range(batch[j].block).offset, destination(j)});
+            range_index.push_back(j);
+          }
+        const size_t copied = ranges.size() > 1 ? std::min(source.read_many(ranges), ranges.size()) : 0;
+        for (size_t c = 0; c < copied; ++c) batch_done[range_index[c]] = 1;
+      }
       error.clear();
-      if (Status s = q.clip->source().read(range.offset, dst, error); s != Status::Ok) {
+      if (Status s = batch_done[i] ? Status::Ok : source.read(range.offset, dst, error); s != Status::Ok) {
         fail(q, error, kReading);
         release_staging(batch_staging[i], true);
         continue;

@@ -51,13 +51,22 @@ struct Event {
 // the game's own state without locks. It must not call into, or destroy, the player it is told about.
 using EventCallback = void (*)(const Event& event, void* user);
 
+// Upper bounds on StreamerOptions (start() refuses more with BadArgument): far past what helps on any machine,
+// low enough that a typo cannot create a million threads or allocate gigabytes of queue.
+inline constexpr uint32_t kMaxDecodeThreads = 256;
+inline constexpr uint32_t kMaxReadsInFlight = 1024;
+inline constexpr uint32_t kMaxStagingBuffers = 65536;
+inline constexpr uint32_t kMaxQueueCapacity = uint32_t(1) << 24;
+
 struct StreamerOptions {
-  uint32_t decode_threads = 1;       // decode worker threads (at least 1)
-  uint32_t max_reads_in_flight = 4;  // K: reads the I/O thread has in flight (advised to the OS, then read)
+  uint32_t decode_threads = 1;       // decode worker threads (1 to kMaxDecodeThreads)
+  uint32_t max_reads_in_flight = 4;  // K: reads the I/O thread has in flight (advised to the OS, then read; a
+                                     // mapped file copies them in one system call); 1 to kMaxReadsInFlight
   uint32_t staging_buffers = 32;     // the bounded queue between the I/O thread and the decode workers: blocks
                                      // read and waiting for a decode, at most (>= max_reads_in_flight); each
-                                     // holds one compressed block
-  uint32_t queue_capacity = 16384;   // bounded submission queue (rounded up to a power of two); when it is full
+                                     // holds one compressed block; at most kMaxStagingBuffers
+  uint32_t queue_capacity = 16384;   // bounded submission queue (rounded up to a power of two, at most
+                                     // kMaxQueueCapacity); when it is full
                                      // a player's request is refused and retried on its next update
   uint64_t memory_budget = uint64_t(64) << 20;  // bytes for all players' rings and poses together
   bool verify_checksums = true;      // check every block's checksum every time it is read
@@ -97,7 +106,8 @@ class Streamer {
   Streamer& operator=(const Streamer&) = delete;
 
   // Starts the I/O thread and options.decode_threads workers and allocates the submission queue and the staging
-  // buffers. BadArgument if already started or an option is 0. Cost: thread creation, O(queue_capacity).
+  // buffers. BadArgument if already started or an option is 0 or past its kMax bound. Cost: thread creation,
+  // O(queue_capacity).
   Status start(const StreamerOptions& options = {}, StreamError* error = nullptr);
   // Stops and joins the threads; requests still queued are dropped. Every player must have been destroyed.
   void stop();
