@@ -16,7 +16,12 @@
 // Nothing here asserts a time; it is not part of ctest. Figures on a shared machine are noisy: rerun to compare.
 //
 // Usage: animz_bench_streaming [--seconds S] [--max-players N] [--decode-threads T] [--reads-in-flight K]
-//                              [--seeks N] [--source mmap|file|both] [--cost-only]
+//                              [--seeks N] [--source mmap|file|both] [--cost-only] [--read-cost]
+//
+// --read-cost: only the sources' cost per block: every block of the clip read once per pass in a shuffled order
+// (pages in the page cache, one thread), best of 7 passes, through Source::read, through Source::read_many in
+// batches, and, for comparison, the earlier mmap source's copy (fstat, then memcpy out of the mapping: SIGBUS if
+// the file is cut in between, which is why it is gone), emulated here.
 
 #include <animz/compression/compress.h>
 #include <animz/compression/import.h>
@@ -36,6 +41,8 @@
 #include <vector>
 
 #include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -333,6 +340,74 @@ void game_thread_cost(const Config& cfg, const std::string& path, int count) {
               count, clip->view().joint_count(), update_ns[300], sample_ns[300], (unsigned long long)misses);
 }
 
+void read_cost(const std::string& path) {
+  const std::vector<std::byte> bytes = read_file(path);
+  ClipView view;
+  if (ClipView::open(bytes, view) != Status::Ok) die("open " + path);
+  std::vector<uint32_t> order(view.block_count());
+  for (uint32_t b = 0; b < view.block_count(); ++b) order[b] = b;
+  std::shuffle(order.begin(), order.end(), std::mt19937(42));
+  std::vector<std::byte> buffers(size_t(64) * 65536);
+  auto best_of = [&](auto&& pass) {
+    double best = 1e300;
+    for (int r = 0; r < 7; ++r) {
+      const auto t0 = Clock::now();
+      pass();
+      best = std::min(best, std::chrono::duration<double, std::nano>(Clock::now() - t0).count() / double(order.size()));
+    }
+    return best;
+  };
+  std::printf("\nread cost per block (%u blocks, mean %.0f bytes, page cache warm, best of 7 passes):\n",
+              view.block_count(), double(view.file_size() - view.block_range(0).offset) / view.block_count());
+  for (const char* kind : {"mmap", "file"}) {
+    std::unique_ptr<Source> source = open_source(kind, path);
+    StreamError e;
+    const double single = best_of([&] {
+      for (uint32_t b : order) {
+        const BlockRange r = view.block_range(b);
+        if (source->read(r.offset, std::span(buffers).first(r.size), e) != Status::Ok) die(e.message);
+      }
+    });
+    std::printf("  %-4s Source::read, one call per block              %8.0f ns\n", kind, single);
+    for (size_t k : {4, 8, 16, 64}) {
+      const double batched = best_of([&] {
+        ReadRange ranges[64];
+        for (size_t i = 0; i < order.size(); i += k) {
+          const size_t n = std::min(k, order.size() - i);
+          for (size_t j = 0; j < n; ++j) {
+            const BlockRange r = view.block_range(order[i + j]);
+            ranges[j] = {r.offset, std::span(buffers).subspan(j * 65536, r.size)};
+          }
+          for (size_t done = source->read_many(std::span(ranges, n)); done < n; ++done)  // the rest one by one
+            if (source->read(ranges[done].offset, ranges[done].out, e) != Status::Ok) die(e.message);
+        }
+      });
+      std::printf("  %-4s Source::read_many, batches of %-2zu                %8.0f ns\n", kind, k, batched);
+    }
+  }
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  void* map = ::mmap(nullptr, bytes.size(), PROT_READ, MAP_SHARED, fd, 0);
+  if (fd < 0 || map == MAP_FAILED) die("mmap " + path);
+  const double old = best_of([&] {
+    for (uint32_t b : order) {
+      const BlockRange r = view.block_range(b);
+      struct stat st;
+      if (::fstat(fd, &st) != 0 || uint64_t(st.st_size) < r.offset + r.size) die("fstat");
+      std::memcpy(buffers.data(), static_cast<const std::byte*>(map) + r.offset, r.size);
+    }
+  });
+  const double bare = best_of([&] {
+    for (uint32_t b : order) {
+      const BlockRange r = view.block_range(b);
+      std::memcpy(buffers.data(), static_cast<const std::byte*>(map) + r.offset, r.size);
+    }
+  });
+  std::printf("  earlier mmap source (fstat + memcpy, not signal-safe)  %8.0f ns\n", old);
+  std::printf("  memcpy out of the mapping alone (no check at all)      %8.0f ns\n", bare);
+  ::munmap(map, bytes.size());
+  ::close(fd);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -350,12 +425,17 @@ int main(int argc, char** argv) {
     else if (a == "--seeks") cfg.seeks = uint32_t(std::atoi(value().c_str()));
     else if (a == "--source") cfg.source = value();
     else if (a == "--cost-only") cfg.source = "none";
+    else if (a == "--read-cost") cfg.source = "read-cost";
     else die("unknown option " + a + " (see the comment at the top of bench/streaming_bench.cpp)");
   }
   const std::string exe_dir = std::filesystem::absolute(argv[0]).parent_path().string();
   const std::string path = make_clip_file(exe_dir + "/streaming_bench_clip.animz");
   std::printf("clip %s, %u hardware threads\n", path.c_str(), std::thread::hardware_concurrency());
 
+  if (cfg.source == "read-cost") {
+    read_cost(path);
+    return 0;
+  }
   std::printf("\n");
   for (int count : {100, 1000, 10000}) game_thread_cost(cfg, path, count);
 

@@ -32,7 +32,7 @@ animz_test(streaming_test streaming_test.cpp LIBS animz::streaming animz::compre
 animz_test(cli_test cli_test.cpp LIBS animz::compression)
 target_compile_definitions(cli_test PRIVATE ANIMZ_CLI="$<TARGET_FILE:animz>")
 add_dependencies(cli_test animz)
-animz_test(regression_test regression_test.cpp LIBS animz::runtime)
+animz_test(regression_test regression_test.cpp LIBS animz::streaming)
 target_include_directories(regression_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Writes the fuzz seed corpus (tests/fuzz/corpus/) from the project's own data: see docs/fuzzing.md.
 add_executable(animz_fuzz_seeds fuzz/make_seeds.cpp)
@@ -66,9 +66,10 @@ add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
 
-# libFuzzer target over ClipView::open, every decoder path and ClipSampler (docs/fuzzing.md). Clang only; the
-# runtime's sources are compiled into it with coverage instrumentation and ASan + UBSan.
-option(ANIMZ_FUZZ "Build the libFuzzer target fuzz_clip_view (needs clang)" OFF)
+# libFuzzer targets (docs/fuzzing.md): fuzz_clip_view over ClipView::open, every decoder path and ClipSampler;
+# fuzz_streaming over playback from each streaming source. Clang only; the sources are compiled into them with
+# coverage instrumentation and ASan + UBSan.
+option(ANIMZ_FUZZ "Build the libFuzzer targets fuzz_clip_view and fuzz_streaming (needs clang)" OFF)
 if(ANIMZ_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "ANIMZ_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
@@ -76,11 +77,23 @@ if(ANIMZ_FUZZ)
   get_target_property(ANIMZ_RUNTIME_SOURCES animz_runtime SOURCES)
   get_target_property(ANIMZ_RUNTIME_DIR animz_runtime SOURCE_DIR)
   list(TRANSFORM ANIMZ_RUNTIME_SOURCES PREPEND "${ANIMZ_RUNTIME_DIR}/")
-  add_executable(fuzz_clip_view fuzz/fuzz_clip_view.cpp ${ANIMZ_RUNTIME_SOURCES})
-  target_include_directories(fuzz_clip_view PRIVATE ${ANIMZ_RUNTIME_DIR}/include)
-  target_compile_features(fuzz_clip_view PRIVATE cxx_std_20)
-  target_compile_options(fuzz_clip_view PRIVATE -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-    -fno-omit-frame-pointer)
-  target_link_options(fuzz_clip_view PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_clip_view PRIVATE animz_warnings)
+  get_target_property(ANIMZ_STREAMING_SOURCES animz_streaming SOURCES)
+  get_target_property(ANIMZ_STREAMING_DIR animz_streaming SOURCE_DIR)
+  list(TRANSFORM ANIMZ_STREAMING_SOURCES PREPEND "${ANIMZ_STREAMING_DIR}/")
+  # fuzz_clip_view: the runtime; fuzz_streaming: the runtime and the streaming layer.
+  foreach(target fuzz_clip_view fuzz_streaming)
+    if(target STREQUAL "fuzz_streaming")
+      add_executable(${target} fuzz/${target}.cpp ${ANIMZ_RUNTIME_SOURCES} ${ANIMZ_STREAMING_SOURCES})
+      target_include_directories(${target} PRIVATE ${ANIMZ_STREAMING_DIR}/include)
+      target_link_libraries(${target} PRIVATE Threads::Threads)
+    else()
+      add_executable(${target} fuzz/${target}.cpp ${ANIMZ_RUNTIME_SOURCES})
+    endif()
+    target_include_directories(${target} PRIVATE ${ANIMZ_RUNTIME_DIR}/include)
+    target_compile_features(${target} PRIVATE cxx_std_20)
+    target_compile_options(${target} PRIVATE -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+      -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(${target} PRIVATE animz_warnings)
+  endforeach()
 endif()

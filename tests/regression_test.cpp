@@ -8,7 +8,10 @@
 #include <iterator>
 #include <vector>
 
+#include <unistd.h>
+
 #include "fuzz/fuzz_harness.h"
+#include "fuzz/fuzz_streaming_harness.h"
 #include "test_data.h"
 
 namespace {
@@ -47,7 +50,33 @@ void run_all(const std::string& dir, bool must_exist) {
   MESSAGE(dir << ": " << files.size() << " inputs");
 }
 
+// The same files, and fuzz_streaming's corpus, played through every streaming source (fuzz_streaming_harness.h).
+void stream_all(const std::string& dir, bool must_exist) {
+  const std::vector<std::filesystem::path> files = files_in(dir);
+  if (must_exist) CHECK(!files.empty());
+  const std::string scratch = "regression_stream." + std::to_string(::getpid()) + ".animz";
+  uint32_t opened = 0, poses = 0;
+  for (const auto& f : files) {
+    CAPTURE(f.string());
+    const animz::fuzz::StreamOutcome out = animz::fuzz::run_streaming(read_bytes(f), scratch);
+    INFO("open: " << std::string(animz::describe(out.open[0])) << ", poses " << out.poses_ok << " ok / "
+                  << out.poses_failed << " failed");
+    CHECK(out.violation == nullptr);
+    if (out.violation) MESSAGE(std::string(out.violation));
+    opened += out.open[0] == animz::Status::Ok;
+    poses += out.poses_ok;
+  }
+  std::filesystem::remove(scratch);
+  MESSAGE(dir << ": " << files.size() << " inputs streamed, " << opened << " opened, " << poses << " poses checked");
+}
+
 }  // namespace
+
+TEST_CASE("fuzz inputs play through every streaming source: regressions, seeds, fuzz_streaming's corpus") {
+  stream_all(std::string(ANIMZ_SOURCE_DIR) + "/tests/regressions", false);
+  stream_all(std::string(ANIMZ_SOURCE_DIR) + "/tests/fuzz/corpus", true);
+  stream_all(std::string(ANIMZ_SOURCE_DIR) + "/tests/fuzz/corpus_streaming", false);
+}
 
 TEST_CASE("fuzz regressions are rejected or decode cleanly") {
   run_all(std::string(ANIMZ_SOURCE_DIR) + "/tests/regressions", false);

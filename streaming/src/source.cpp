@@ -146,12 +146,12 @@ class StreamedFileSource final : public FileBase {
   const char* kind() const override { return "file"; }
 };
 
-// The mapping is never read by the CPU directly: a page of a file cut under its mapping raises SIGBUS when
-// touched, at any moment (the file can be cut between any check and the copy). Instead the kernel copies out of
-// the mapping with process_vm_readv on our own process, which walks the page tables like a debugger would: a
-// page past the file's end fails the call with EFAULT (or a short count), no signal. One call copies a whole
-// batch of blocks (read_many). Where the call is not allowed (a seccomp filter, a kernel without
-// CONFIG_CROSS_MEMORY_ATTACH) the source reads with pread instead, found once at open.
+// The mapping is never read by the CPU: a page of a file cut under its mapping raises SIGBUS when touched, at any
+// moment (the file can be cut between any check and the copy). The kernel copies instead, and reports a page the
+// file no longer covers as an error: one block with pread (cheaper than the alternative for one range), a batch
+// of blocks with one process_vm_readv on our own process (read_many), which walks the mapping like a debugger
+// would and fails with EFAULT, or stops short, at a missing page. Where process_vm_readv is refused (a seccomp
+// filter, a kernel without CONFIG_CROSS_MEMORY_ATTACH) batches go through pread one by one, found once at open.
 class MappedFileSource final : public FileBase {
  public:
   ~MappedFileSource() override {
@@ -179,18 +179,13 @@ class MappedFileSource final : public FileBase {
   }
 
   Status read(uint64_t offset, std::span<std::byte> out, StreamError& error) override {
-    if (out.empty()) return check_range(offset, 0, error);
-    // Past the mapping (the file grew since open), or no process_vm_readv: the kernel's file read.
-    if (use_pread_ || !fits(offset, out.size(), map_size_)) return pread_all(offset, out, error);
-    const ReadRange one{offset, out};
-    if (copy(std::span(&one, 1)) == 1) return Status::Ok;
-    // The mapping has a hole where the file was cut; say how long the file is now.
-    if (Status s = check_range(offset, out.size(), error); s != Status::Ok) return s;
-    return error.set(Status::Truncated, "%s: bytes [%llu, %llu) were cut off while being read (the file is back to "
-                     "covering them now)", name(), (unsigned long long)offset, (unsigned long long)(offset + out.size()));
+    return pread_all(offset, out, error);
   }
 
-  size_t read_many(std::span<const ReadRange> ranges) override { return use_pread_ ? 0 : copy(ranges); }
+  // One range is cheaper through read(); ranges past the mapping (the file grew since open) stop the batch.
+  size_t read_many(std::span<const ReadRange> ranges) override {
+    return use_pread_ || ranges.size() < 2 ? 0 : copy(ranges);
+  }
 
   void advise(uint64_t offset, uint64_t size, Access access) override {
     if (!map_ || !fits(offset, size, map_size_) || size == 0) return;

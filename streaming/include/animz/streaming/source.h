@@ -55,16 +55,16 @@ class Source {
 
   // Copies bytes [offset, offset + out.size()) into out. Blocks until done. Fails with Truncated when the
   // range ends past the source's current end, IoError when the OS refuses; error says which file, which range
-  // and why. Never raises a signal, whatever happens to the file meanwhile. Cost: a memcpy (memory), one
-  // process_vm_readv (mmap) or one pread (file) per call.
+  // and why. Never raises a signal, whatever happens to the file meanwhile. Cost: a memcpy (memory) or one
+  // pread (files) per call.
   virtual Status read(uint64_t offset, std::span<std::byte> out, StreamError& error) = 0;
 
   // Copies as many of the ranges, in order, as it can at once, and returns how many leading ranges were copied
   // whole (the next one may be partly written). The caller reads the first range not done with read(), which
   // says why it failed, or succeeds if the failure was transient. The streamer's I/O thread calls it with each
   // batch of up to max_reads_in_flight blocks of one source. The default copies none (every range goes
-  // through read()); the mmap source copies up to 64 ranges per process_vm_readv. Cost: one system call per 64
-  // ranges, plus the copy.
+  // through read()); the mmap source copies 2 or more ranges, up to 64 per process_vm_readv. Cost: one system
+  // call per 64 ranges, plus the copy.
   virtual size_t read_many(std::span<const ReadRange> /*ranges*/) { return 0; }
 
   // Bytes that can be decoded in place with no copy, because they stay valid and unchanged until the source is
@@ -89,13 +89,13 @@ std::unique_ptr<Source> memory_source(std::vector<std::byte> bytes);
 
 // Maps the file read-only. The whole mapping is advised MADV_RANDOM (no kernel read-ahead past what a player
 // asks for); the metadata gets MADV_SEQUENTIAL + MADV_WILLNEED and each upcoming block MADV_WILLNEED when the
-// streamer queues it. The CPU never touches the mapping: the kernel copies blocks out of it with
-// process_vm_readv on this process, which fails with EFAULT where a page is no longer backed by the file, so a
-// file cut or rewritten while mapped (at any moment, even during the copy) gives Truncated or, for changed
-// bytes, the block's ChecksumMismatch; never SIGBUS, and no signal handler is installed. Where
-// process_vm_readv is refused (seccomp, a kernel without it) reads use pread instead. Use it from the process
-// that opened it (not a fork()ed child). Fails with IoError (error names the path and errno).
-// Cost: open + fstat + mmap + one probing process_vm_readv.
+// streamer queues it. The CPU never touches the mapping: the kernel copies out of it, one block with pread,
+// a batch (read_many) with one process_vm_readv on this process, and both fail where a page is no longer
+// backed by the file, so a file cut or rewritten while mapped (at any moment, even during the copy) gives
+// Truncated or, for changed bytes, the block's ChecksumMismatch; never SIGBUS, and no signal handler is
+// installed. Where process_vm_readv is refused (seccomp, a kernel without it) batches are read one by one.
+// Use it from the process that opened it (not a fork()ed child). Fails with IoError (error names the path and
+// errno). Cost: open + fstat + mmap + one probing process_vm_readv.
 Status open_mapped_file(const std::string& path, std::unique_ptr<Source>& out, StreamError* error = nullptr);
 
 // Reads the file with pread on the streamer's I/O thread; posix_fadvise(WILLNEED) on queued blocks lets the
