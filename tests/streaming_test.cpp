@@ -545,18 +545,19 @@ TEST_CASE("streaming: a file cut and restored over and over under players never 
 
     std::atomic<bool> stop{false};
     std::atomic<uint64_t> cycles{0};
-    std::thread writer([&] {
+    std::atomic<bool> writer_failed{false};
+    std::thread writer([&] {  // no doctest assertion off the test's thread: a failed REQUIRE there would terminate
       const int fd = ::open(file.path.c_str(), O_WRONLY);
-      REQUIRE(fd >= 0);
-      while (!stop.load()) {
-        REQUIRE(::ftruncate(fd, off_t(cut)) == 0);
+      while (fd >= 0 && !stop.load()) {
+        writer_failed = writer_failed || ::ftruncate(fd, off_t(cut)) != 0;
         std::this_thread::sleep_for(std::chrono::microseconds(50));
         const ssize_t n = ::pwrite(fd, bytes.data() + cut, bytes.size() - cut, off_t(cut));
-        REQUIRE(n == ssize_t(bytes.size() - cut));
+        writer_failed = writer_failed || n != ssize_t(bytes.size() - cut);
         std::this_thread::sleep_for(std::chrono::microseconds(50));
         cycles.fetch_add(1);
       }
-      ::close(fd);
+      writer_failed = writer_failed || fd < 0;
+      if (fd >= 0) ::close(fd);
     });
     uint64_t hammer_ok = 0, hammer_truncated = 0, hammer_other = 0, batched = 0;
     std::thread hammer([&] {
@@ -619,6 +620,7 @@ TEST_CASE("streaming: a file cut and restored over and over under players never 
                             << summary << mismatches << " wrong, " << seeks << " re-seeks; direct reads: "
                             << hammer_ok << " ok, " << hammer_truncated << " truncated, " << batched
                             << " batched; streamer failures " << rig.streamer.counters().failures);
+    CHECK_FALSE(writer_failed.load());
     CHECK(cycles.load() > 0);
     CHECK(mismatches == 0);
     CHECK(hammer_other == 0);
