@@ -4,9 +4,10 @@
 // regression_test.
 //
 // Besides "no crash, no sanitizer report, no hang", it checks what the streaming layer promises for any input:
-// the three sources agree on whether the clip opens, a file ClipSampler opens also opens as a stream, every pose a
-// player gives as Ok is ClipSampler's pose at the player's time bit for bit, and a pose fails only where
-// ClipSampler fails too (the file is whole, so only the data can make a block fail). run_streaming() returns the
+// the three sources agree on whether the clip opens, a file ClipSampler opens also opens as a stream (unless it
+// has bytes past its header's file size), every pose a player gives as Ok is ClipSampler's pose at the player's
+// time bit for bit, and a pose fails only where ClipSampler fails too (the file is whole, so only the data can
+// make a block fail). run_streaming() returns the
 // first broken promise (nullptr when none); the fuzz target aborts on it.
 //
 // As in fuzz_harness.h, an input that does not open gets its metadata checksum recomputed, so mutations reach
@@ -148,7 +149,8 @@ inline StreamOutcome run_streaming_once(std::span<const std::byte> bytes, const 
       out.violation = "the sources disagree on whether the clip opens";
       return out;
     }
-    if (have_ref && out.open[kind] != Status::Ok) {
+    // The streamer also refuses bytes past the header's file size, which ClipView leaves alone.
+    if (have_ref && bytes.size() == view.file_size() && out.open[kind] != Status::Ok) {
       out.violation = "a clip ClipView opens does not open as a stream";
       return out;
     }
