@@ -1,14 +1,18 @@
 // The animz command-line tool, run as a subprocess: compress -> info -> verify -> decompress round trips on real
 // clips, exit codes and messages for wrong arguments and damaged files, and atomic output.
 #include <animz/compression/import.h>
+#include <animz/runtime/checksum.h>
+#include <animz/runtime/format.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -318,6 +322,132 @@ TEST_CASE("-o through a symlink writes its target; devices and '-' are written d
   REQUIRE(r.code == 0);
   CHECK(contains(r.out, "input,clip,output,joints"));
   CHECK(!fs::exists(s / "-"));
+}
+
+namespace {
+
+// Where the sections of a v1 file start (docs/FORMAT.md), for the tampering below.
+struct Layout {
+  uint32_t joints = 0, flags = 0, constants = 0, ranges = 0, skeleton = 0;
+  std::vector<uint32_t> kinds;  // per sub-track
+};
+
+template <typename T>
+T load_at(const std::string& b, size_t at) {
+  T v;
+  std::memcpy(&v, b.data() + at, sizeof v);
+  return v;
+}
+
+Layout layout_of(const std::string& b) {
+  Layout l;
+  l.flags = load_at<uint32_t>(b, animz::format::kFlagsOffset);
+  l.joints = load_at<uint32_t>(b, animz::format::kJointCountOffset);
+  const auto align4 = [](size_t x) { return (x + 3) & ~size_t(3); };
+  uint32_t const_rotations = 0;
+  for (uint32_t s = 0; s < l.joints * 3; ++s) {
+    l.kinds.push_back((uint8_t(b[64 + s / 4]) >> ((s % 4) * 2)) & 3u);
+    if (l.kinds.back() == animz::format::kConstant && s % 3 == 0) ++const_rotations;
+  }
+  size_t constants = 0;
+  for (uint32_t k : l.kinds) constants += k == animz::format::kConstant;
+  l.constants = uint32_t(align4(64 + align4((l.joints * 6 + 7) / 8)) + align4((const_rotations * 2 + 7) / 8));
+  l.ranges = uint32_t(l.constants + constants * 12);
+  l.skeleton = load_at<uint32_t>(b, animz::format::kSkeletonOffset);
+  return l;
+}
+
+// The file with a float replaced and the metadata checksum recomputed: damage the checksum cannot see.
+std::string tampered(std::string b, size_t at, float value) {
+  std::memcpy(b.data() + at, &value, 4);
+  const uint32_t metadata_size = load_at<uint32_t>(b, animz::format::kMetadataSizeOffset);
+  std::memset(b.data() + animz::format::kMetadataChecksumOffset, 0, 4);
+  const uint32_t sum = animz::metadata_checksum(b.data(), metadata_size);
+  std::memcpy(b.data() + animz::format::kMetadataChecksumOffset, &sum, 4);
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE("tampered rotations (metadata checksum recomputed): the reader decides, and every command agrees") {
+  Scratch s("tampered");
+  // A small BVH whose second joint holds one rotation off its rest pose (a constant sub-track) while the root
+  // moves (animated rotation ranges).
+  const std::string source = s / "constant.bvh";
+  {
+    std::ofstream f(source);
+    f << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation "
+         "Yrotation\n  JOINT Arm\n  {\n    OFFSET 0 10 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
+         "    JOINT Hand\n    {\n      OFFSET 0 10 0\n      CHANNELS 3 Zrotation Xrotation Yrotation\n"
+         "      End Site\n      {\n        OFFSET 0 5 0\n      }\n    }\n  }\n}\nMOTION\nFrames: 40\n"
+         "Frame Time: 0.033333\n";
+    for (int i = 0; i < 40; ++i)
+      f << i * 0.5 << " 90 0 " << 20.0 * std::sin(i * 0.2) << " " << 10.0 * std::cos(i * 0.3) << " " << i * 2.0
+        << " 30 40 50 " << 15.0 * std::sin(i * 0.4) << " 5 " << 12.0 * std::cos(i * 0.1) << "\n";
+  }
+  int refused = 0;
+  auto tamper_all = [&](const std::string& source) {
+    const std::string good = s / "good.animz";
+    REQUIRE(run_animz(s, {"compress", source, "-o", good}).code == 0);
+    const std::string bytes = read_text(good);
+    const Layout l = layout_of(bytes);
+    REQUIRE(l.skeleton != 0);
+
+    struct Tamper {
+      std::string name;
+      size_t at;
+      float value;
+      bool rotation;  // a rotation no unit quaternion makes: refused by the reader
+    };
+    std::vector<Tamper> tampers;
+    uint32_t c = 0, r = 0, const_rotations = 0, ranged_rotations = 0;
+    for (uint32_t sub = 0; sub < l.joints * 3; ++sub) {
+      const bool rotation = sub % 3 == 0;
+      if (l.kinds[sub] == animz::format::kConstant) {
+        if (rotation && const_rotations++ < 5)  // a kept component of 1.2: no dropped component can make it unit
+          for (uint32_t i = 0; i < 3; ++i) tampers.push_back({"const_rot", l.constants + c * 12 + i * 4, 1.2f, true});
+        if (!rotation && const_rotations < 8) tampers.push_back({"const_other", l.constants + c * 12, 7.0f, false});
+        ++c;
+      } else if (l.kinds[sub] == animz::format::kAnimated) {
+        const uint32_t n = rotation && (l.flags & animz::format::kFlagDropLargest) ? 4 : 3;
+        if (rotation && ranged_rotations++ < 4) {
+          tampers.push_back({"range_min", l.ranges + r * 8, -3.0f, true});
+          tampers.push_back({"range_extent", l.ranges + r * 8 + 4, 2.5f, true});
+        }
+        r += n;
+      }
+    }
+    for (uint32_t j = 0; j < 3 && j < l.joints; ++j)
+      tampers.push_back({"rest_rot", l.skeleton + l.joints * 4 + j * 40, 0.9f, true});  // x = 0.9 beside w
+    tampers.push_back({"rest_translation", l.skeleton + l.joints * 4 + 4 * 4, 0.25f, false});
+
+    for (size_t i = 0; i < tampers.size(); ++i) {
+      const Tamper& t = tampers[i];
+      CAPTURE(t.name);
+      CAPTURE(t.at);
+      const std::string file = s / (fs::path(source).stem().string() + std::to_string(i) + "_" + t.name + ".animz");
+      const std::string text = tampered(bytes, t.at, t.value);
+      REQUIRE(text != bytes);
+      std::ofstream(file, std::ios::binary) << text;
+      const Run info = run_animz(s, {"info", file});
+      const Run dec = run_animz(s, {"decompress", file, "-o", s / "out.acl.sjson"});
+      const Run play = run_animz(s, {"play", file, "--seconds", "0.05"});
+      const Run ver = run_animz(s, {"verify", source, file});
+      // One verdict: what info accepts, decompress and play accept too (it used to be refused by decompress
+      // alone: "rotation is not a unit quaternion"); verify may then find the bound broken (exit 2).
+      CHECK(info.code == (t.rotation ? 1 : 0));
+      CHECK(dec.code == info.code);
+      CHECK(play.code == info.code);
+      CHECK(ver.code == (t.rotation ? 1 : ver.code == 2 ? 2 : 0));
+      if (t.rotation) {
+        ++refused;
+        for (const Run* run : {&info, &dec, &play, &ver}) CHECK(contains(run->err, "corrupt"));
+      }
+    }
+  };
+  tamper_all(source);
+  tamper_all(kWalk);
+  CHECK(refused >= 20);
 }
 
 TEST_CASE("compress never leaves a half-written output") {

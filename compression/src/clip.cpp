@@ -1,4 +1,5 @@
 #include <animz/compression/clip.h>
+#include <animz/runtime/format.h>
 
 #include <cmath>
 #include <sstream>
@@ -36,7 +37,7 @@ bool finite(const Transform& t) {
 
 bool unit(const Quat& q) {
   const double n = double(q.x) * q.x + double(q.y) * q.y + double(q.z) * q.z + double(q.w) * q.w;
-  return std::fabs(n - 1.0) <= 2e-3;
+  return std::fabs(n - 1.0) <= format::kUnitTolerance;  // what the runtime's reader accepts
 }
 
 std::string where(const std::string& what, const Skeleton& s, size_t joint) {

@@ -13,6 +13,10 @@ namespace animz {
 using namespace format;
 using io::load;
 
+namespace {
+double square(float x) { return double(x) * double(x); }
+}  // namespace
+
 const char* describe(Status s) {
   switch (s) {
     case Status::Ok: return "ok";
@@ -117,6 +121,26 @@ Status ClipView::open(std::span<const std::byte> bytes, ClipView& out) {
     const float x = load<float>(p + v.ranges_offset_ + i * 4);
     if (!std::isfinite(x) || (i % 2 == 1 && x < 0.0f)) return Status::Corrupt;
   }
+  // Rotations as only unit quaternions make them (the one rule every reader and tool applies): a constant's
+  // kept components leave a dropped one to rebuild, and every component's clip range lies in [-1, 1].
+  for (uint32_t s = 0, c = 0, r = 0; s < sub_tracks; ++s) {
+    const uint32_t k = (uint32_t(load<uint8_t>(p + v.kinds_offset_ + s / 4)) >> ((s % 4) * 2)) & 3u;
+    const bool rotation = s % 3 == kRotation;
+    if (k == kConstant) {
+      double kept = 0.0;
+      for (uint32_t i = 0; i < 3; ++i) kept += square(load<float>(p + v.constants_offset_ + c * 12 + i * 4));
+      if (rotation && !(kept <= 1.0 + kUnitTolerance)) return Status::Corrupt;
+      ++c;
+    } else if (k == kAnimated) {
+      const uint32_t n = clip_range_components(v.flags_, s % 3);
+      for (uint32_t i = 0; rotation && i < n; ++i) {
+        const float min = load<float>(p + v.ranges_offset_ + (r + i) * 8);
+        const float extent = load<float>(p + v.ranges_offset_ + (r + i) * 8 + 4);
+        if (!(min >= -1.0f - kUnitTolerance && double(min) + extent <= 1.0 + kUnitTolerance)) return Status::Corrupt;
+      }
+      r += n;
+    }
+  }
 
   // Block index: block_count + 1 increasing offsets from the end of the metadata to file_size, then checksums.
   uint64_t prev = v.metadata_size_;
@@ -138,6 +162,12 @@ Status ClipView::open(std::span<const std::byte> bytes, ClipView& out) {
     }
     for (uint32_t i = 0; i < v.joint_count_ * 10; ++i)
       if (!std::isfinite(load<float>(p + skeleton_offset + v.joint_count_ * 4 + i * 4))) return Status::Corrupt;
+    for (uint32_t j = 0; j < v.joint_count_; ++j) {  // rest rotations are unit quaternions
+      double norm = 0.0;
+      for (uint32_t i = 0; i < 4; ++i)
+        norm += square(load<float>(p + skeleton_offset + v.joint_count_ * 4 + j * 40 + i * 4));
+      if (!(std::fabs(norm - 1.0) <= kUnitTolerance)) return Status::Corrupt;
+    }
     v.names_offset_ = uint32_t(s);
     for (uint32_t j = 0; j < v.joint_count_; ++j) {
       if (s + 2 > v.metadata_size_) return Status::Corrupt;

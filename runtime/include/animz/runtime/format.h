@@ -13,6 +13,9 @@ inline constexpr uint32_t kHeaderSize = 64;
 inline constexpr uint32_t kBlockFrames = 16;  // frames per block; the last block may be shorter
 inline constexpr uint32_t kPageSize = 4096;   // block alignment when kFlagPageAligned is set
 inline constexpr uint32_t kMaxJoints = 65535;
+// How far a stored rotation's squared length may be from 1 (rest rotations; a constant's kept components and
+// rotation clip ranges by as much past 1). The codec's validate(Clip) uses the same bound.
+inline constexpr double kUnitTolerance = 2e-3;
 
 // Header flags.
 inline constexpr uint32_t kFlagDropLargest = 1u << 0;  // animated rotations drop their largest component, else W
