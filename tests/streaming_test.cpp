@@ -616,8 +616,8 @@ TEST_CASE("streaming: a file cut and restored over and over under players never 
 
     std::string summary;
     for (const auto& [st, n] : statuses) summary += std::string(describe(st)) + " " + std::to_string(n) + ", ";
-    MESSAGE(std::string(kind_name(kind)) << ": " << cycles.load() << " cut/restore cycles in " << seconds << " s; poses: "
-                            << summary << mismatches << " wrong, " << seeks << " re-seeks; direct reads: "
+    MESSAGE(std::string(kind_name(kind)) << ": " << cycles.load() << " cut/restore cycles in " << seconds
+                            << " s; poses: " << summary << mismatches << " wrong, " << seeks << " re-seeks; direct reads: "
                             << hammer_ok << " ok, " << hammer_truncated << " truncated, " << batched
                             << " batched; streamer failures " << rig.streamer.counters().failures);
     CHECK_FALSE(writer_failed.load());
@@ -645,7 +645,8 @@ TEST_CASE("streaming: a file cut and restored over and over under players never 
 // A clip with no animated sub-track (every track constant or at rest) has 0-byte blocks: every source plays it
 // (under UBSan this was a null pointer passed to memcpy, in the memory and mapped sources).
 TEST_CASE("streaming: a clip of 0-byte blocks plays from every source") {
-  const std::string path = std::string(ANIMZ_SOURCE_DIR) + "/tests/regressions/ubsan-block-rates-null-memcpy-no-animated-tracks.animz";
+  const std::string path =
+      std::string(ANIMZ_SOURCE_DIR) + "/tests/regressions/ubsan-block-rates-null-memcpy-no-animated-tracks.animz";
   std::ifstream in(path, std::ios::binary);
   REQUIRE(in);
   std::vector<char> c((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -56,8 +56,8 @@ int cmd_play(std::span<const std::string> args) {
   p.flag("--loop", "wrap around the clip's ends (default: stop at the end)", &loop);
   p.number("--start", "T", "a time in seconds", "clip time to start at (default 0, or the end when S < 0)", &start,
            NonNegative);
-  p.number("--players", "P", "a whole number", "players over the same clip, starts spread over it (default 1, at most 16384)",
-           &players, Positive);
+  p.number("--players", "P", "a whole number",
+           "players over the same clip, starts spread over it (default 1, at most 16384)", &players, Positive);
   p.number("--ring", "N", "a whole number", "decoded blocks per player (2 to 32, default 4)", &ring, Positive);
   p.number("--rate", "HZ", "a rate in Hz", "updates per second (1 to 1000, default 60)", &rate, Positive);
   p.number("--threads", "T", "a whole number", "decode worker threads (default 1, at most 64)", &threads, Positive);

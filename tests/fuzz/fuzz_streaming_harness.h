@@ -159,7 +159,9 @@ inline StreamOutcome run_streaming_once(std::span<const std::byte> bytes, const 
     if (have_ref && v.block_count() <= kMaxStreamBlocks && v.joint_count() <= kMaxStreamJoints) {
       double seek_to = -0.25;
       if (bytes.size() >= 8) std::memcpy(&seek_to, bytes.data() + bytes.size() - 8, 8);  // any double, NaN too
-      const double d = v.duration();
+      // Start times must be finite (create_player refuses others); a clip may open with an infinite duration
+      // (a denormal sample rate), which still plays from 0.
+      const double d = std::isfinite(v.duration()) ? v.duration() : 0.0;
       struct Plan {
         Looping looping;
         float speed;
