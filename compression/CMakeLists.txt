@@ -7,6 +7,7 @@ add_library(animz_compression
   src/import_bvh.cpp
   src/import_gltf.cpp
   src/compress.cpp
+  src/task_pool.cpp
   src/block_encoder.cpp
   src/rate_search.cpp
   src/writer.cpp

@@ -9,8 +9,9 @@
 
 # Headers and tools for the libraries, the tests, the viewer (GLFW, OSMesa for headless rendering, Dear ImGui,
 # stb) and an X server for the viewer's windowed mode.
+# CLI11 is the command line parser of tools/cli.cpp; nlohmann/json writes the tools' --json output.
 ANIMZ_BUILD_PACKAGES=(build-essential cmake pkg-config libglm-dev libtinygltf-dev doctest-dev libglfw3-dev
-  libosmesa6-dev libimgui-dev libstb-dev xvfb xauth)
+  libosmesa6-dev libimgui-dev libstb-dev xvfb xauth libcli11-dev nlohmann-json3-dev)
 # Real clips the tests and run.sh read: CMU and other motion capture (BVH), and Castle Game Engine's glTF
 # characters, which live under /usr/share/doc.
 ANIMZ_DATA_PACKAGES=(assimp-testmodels castle-game-engine-doc)

@@ -72,8 +72,9 @@ TEST_CASE("parse_number takes the whole text or nothing") {
 TEST_CASE("options in both spellings, operands, lists and flags") {
   Options o;
   Parser p = make(o);
-  const Run r = run(p, {"a.bvh", "--threshold", "0.5", "-j=3", "--fast", "b.gltf", "-o", "out.animz",
+  const Run r = run(p, {"a.bvh", "--threshold", "0.5", "-j3", "--fast", "b.gltf", "-o", "out.animz",
                         "--high-accuracy", "hand_r,,weapon", "--high-accuracy=camera", "--", "--odd-name.bvh"});
+  INFO(r.err);
   REQUIRE_FALSE(r.code);
   CHECK(o.files == std::vector<std::string>{"a.bvh", "b.gltf", "--odd-name.bvh"});
   CHECK(o.threshold == 0.5f);
@@ -106,9 +107,11 @@ TEST_CASE("usage errors name the command and the option, and exit 2") {
 TEST_CASE("--help prints the usage to stdout and exits 0, whatever else is on the line") {
   Options o;
   Parser p = make(o);
+  // Help wins over an error anywhere on the line, but not after "--" (an operand there).
   const Run r = run(p, {"--bogus", "--help"});
-  // --bogus comes first and is an error: the line is read in order.
-  CHECK(r.code == animz::cli::kExitUsage);
+  CHECK(r.code == animz::cli::kExitOk);
+  const Run after = run(p, {"--bogus", "--", "--help"});
+  CHECK(after.code == animz::cli::kExitUsage);
   const Run h = run(p, {"-h", "--bogus"});
   CHECK(h.code == animz::cli::kExitOk);
   CHECK(h.err.empty());
@@ -124,4 +127,70 @@ TEST_CASE("run_guarded turns an exception into exit code 1 and a message") {
   std::cerr.rdbuf(old);
   CHECK(code == animz::cli::kExitFailure);
   CHECK(err.str() == "animz import: walk.bvh:3: bad\n");
+}
+
+// tools/naming.h: which files compress reads and which it writes.
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "naming.h"
+
+TEST_CASE("output_paths: one file, stdout, folder and template, never depending on the clip count") {
+  using animz::cli::output_paths;
+  using R = animz::cli::OutputRequest;
+  const std::vector<R> one{{"in/walk.bvh", "walk", 0}};
+  const std::vector<R> knight{{"a/knight.gltf", "Walk", 0}, {"a/knight.gltf", "Run/Fast", 1}};
+  CHECK(output_paths("x.animz", one, ".animz") == std::vector<std::string>{"x.animz"});
+  CHECK(output_paths("-", one, ".animz") == std::vector<std::string>{"-"});
+  // A folder: {name}, which is the stem alone for a clip named like its file, whatever the clip count.
+  CHECK(output_paths("out", one, ".animz") == std::vector<std::string>{"out/walk.animz"});
+  CHECK(output_paths("out/", knight, ".animz") ==
+        std::vector<std::string>{"out/knight_Walk.animz", "out/knight_Run_Fast.animz"});
+  CHECK(output_paths("out", {knight[0]}, ".animz") == std::vector<std::string>{"out/knight_Walk.animz"});
+  CHECK(output_paths("o/{stem}/{index}-{clip}.animz", knight, ".animz") ==
+        std::vector<std::string>{"o/knight/0-Walk.animz", "o/knight/1-Run_Fast.animz"});
+  // Several clips into one file is an error, not a silent folder.
+  CHECK_THROWS_AS(output_paths("x.animz", knight, ".animz"), animz::cli::UsageError);
+  CHECK_THROWS_AS(output_paths("-", knight, ".animz"), animz::cli::UsageError);
+  CHECK_THROWS_WITH_AS(output_paths("o/{bogus}.animz", one, ".animz"), doctest::Contains("unknown field {bogus}"),
+                       std::runtime_error);
+  CHECK_THROWS_AS(output_paths("o/{stem.animz", one, ".animz"), std::runtime_error);
+  // Two inputs with one stem get _2, in input order.
+  const std::vector<R> same{{"a/walk.bvh", "walk", 0}, {"b/walk.bvh", "walk", 0}, {"c/walk.bvh", "walk", 0}};
+  CHECK(output_paths("out", same, ".animz") ==
+        std::vector<std::string>{"out/walk.animz", "out/walk_2.animz", "out/walk_3.animz"});
+  CHECK(animz::cli::file_stem("x/y/clip.acl.sjson") == "clip");
+  CHECK(animz::cli::sanitize(".hidden name") == "_.hidden_name");
+}
+
+TEST_CASE("clip_selected: exact names and globs, none selects all") {
+  using animz::cli::clip_selected;
+  CHECK(clip_selected("Walk", {}));
+  CHECK(clip_selected("Walk", {"Walk"}));
+  CHECK_FALSE(clip_selected("Walk", {"walk"}));
+  CHECK(clip_selected("Walk_Fast", {"Run", "Walk*"}));
+  CHECK_FALSE(clip_selected("Idle", {"Run", "Walk*"}));
+  CHECK(clip_selected("[weird]", {"[weird]"}));  // an exact name wins over its reading as a glob
+}
+
+TEST_CASE("expand_inputs: files as given, folders recursively by extension, globs sorted, each file once") {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::temp_directory_path() / ("animz_expand_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d / "lib/sub");
+  fs::create_directories(d / "lib/.git");
+  fs::create_directories(d / "empty");
+  for (const char* f : {"lib/b.bvh", "lib/a.GLB", "lib/sub/c.acl.sjson", "lib/notes.txt", "lib/.git/x.bvh", "z.gltf"})
+    std::ofstream(d / f) << "x";
+  using animz::cli::expand_inputs;
+  const std::string lib = (d / "lib").string();
+  CHECK(expand_inputs({lib}) == std::vector<std::string>{lib + "/a.GLB", lib + "/b.bvh", lib + "/sub/c.acl.sjson"});
+  CHECK(expand_inputs({(d / "lib/*.bvh").string(), lib + "/b.bvh"}) == std::vector<std::string>{lib + "/b.bvh"});
+  CHECK(expand_inputs({(d / "*").string()}).size() == 4);  // lib's three and z.gltf; empty/ adds none
+  CHECK(expand_inputs({(d / "missing.bvh").string()}) == std::vector<std::string>{(d / "missing.bvh").string()});
+  CHECK_THROWS_WITH_AS(expand_inputs({(d / "empty").string()}), doctest::Contains("no clip file"), std::runtime_error);
+  CHECK_THROWS_WITH_AS(expand_inputs({(d / "*.fbx").string()}), doctest::Contains("no clip file matches"),
+                       std::runtime_error);
+  fs::remove_all(d);
 }

@@ -45,6 +45,19 @@ std::string read_text(const fs::path& p) {
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
+}  // namespace
+
+namespace animz {
+// The file-name rule of tools/naming.h, written out again so the test does not share the code it checks.
+std::string cli_test_sanitize(const std::string& name) {
+  std::string out;
+  for (char c : name) out += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' || c == '_' ? c : '_';
+  return out;
+}
+}  // namespace animz
+
+namespace {
+
 // A scratch folder per test case (ctest runs cases in parallel), removed at the end.
 struct Scratch {
   fs::path dir;
@@ -93,7 +106,8 @@ void round_trip(const std::string& source, const std::string& tag) {
   Run r = run_animz(s, {"compress", source, "-o", file});
   INFO("animz stdout:\n" << r.out << "\nstderr:\n" << r.err);
   REQUIRE(r.code == 0);
-  CHECK(contains(r.out, "max error (cm)"));
+  CHECK(contains(r.out, "max error (mm)"));
+  CHECK(contains(r.out, "1 clip(s) from 1 file(s)"));
   REQUIRE(fs::exists(file));
 
   r = run_animz(s, {"info", file});
@@ -185,7 +199,6 @@ TEST_CASE("wrong arguments: exit 2 and a message") {
       {{"compress", kCmu, "-o", out, "--frobnicate"}, "unknown option '--frobnicate'"},
       {{"compress", kCmu, "-o"}, "-o needs a value"},
       {{"info"}, "expected at least one FILE"},
-      {{"info", out, out}, "expected one FILE"},
       {{"verify", kCmu}, "expected at least 2"},
       {{"decompress", out}, "-o OUT is required"},
       {{"decompress", out, "-o", s / "x.txt"}, "OUT must end in"},
@@ -497,14 +510,14 @@ TEST_CASE("compress never leaves a half-written output") {
   for (const auto& e : fs::directory_iterator(s.dir)) CHECK(e.path().filename() == "clip.animz");
 }
 
-TEST_CASE("verify exits 2 when the bound is broken") {
+TEST_CASE("verify exits 3 when the bound is broken") {
   animz::test::require_file(kCmu);
   Scratch s("broken");
   const std::string file = s / "coarse.animz";
   Run r = run_animz(s, {"compress", kCmu, "-o", file, "--threshold", "50"});
   REQUIRE(r.code == 0);
   r = run_animz(s, {"verify", kCmu, file, "--threshold", "0.1"});
-  CHECK(r.code == 2);
+  CHECK(r.code == 3);
   CHECK(contains(r.out, "BOUND BROKEN"));
   r = run_animz(s, {"verify", kCmu, file, "--threshold", "50"});
   CHECK(r.code == 0);
@@ -556,4 +569,96 @@ TEST_CASE("play: the CGE soldier's standing clip (every track constant) plays fr
     CHECK(r.code == 0);
     CHECK(contains(r.out, " 0 failures"));
   }
+}
+
+// Whole libraries: folders, globs, --clip, output names, the same bytes for any -j, and --json.
+#include <nlohmann/json.hpp>
+
+TEST_CASE("a library in one command: folder and glob inputs, --clip, -j 1 and -j 2 byte-identical, JSON") {
+  animz::test::require_file(animz::test::kKnight);
+  animz::test::require_file(kCmu);
+  Scratch s("library");
+  fs::create_directories(s.dir / "lib/mocap");
+  fs::copy_file(kCmu, s.dir / "lib/mocap/01_01.bvh");
+  fs::copy_file(animz::test::kKnight, s.dir / "lib/knight.gltf");
+  for (const auto& e : fs::directory_iterator(fs::path(animz::test::kKnight).parent_path()))
+    if (e.path().extension() == ".bin") fs::copy_file(e.path(), s.dir / "lib" / e.path().filename());
+  const animz::Import knight = animz::import_file(animz::test::kKnight);
+  const size_t clips = knight.clips.size() + 1;
+
+  Run r1 = run_animz(s, {"compress", s / "lib", "-o", s / "j1", "-j", "1", "--json", s / "j1.json"});
+  INFO("animz stdout:\n" << r1.out << "\nstderr:\n" << r1.err);
+  REQUIRE(r1.code == 0);
+  CHECK(contains(r1.out, std::to_string(clips) + " clip(s) from 2 file(s)"));
+  Run r2 = run_animz(s, {"compress", s / "lib/*.gltf", s / "lib/mocap", "-o", s / "j2", "-j", "2"});
+  REQUIRE(r2.code == 0);
+  size_t files = 0;
+  for (const auto& e : fs::directory_iterator(s.dir / "j1")) {
+    ++files;
+    CHECK(read_text(e.path()) == read_text(s.dir / "j2" / e.path().filename()));
+  }
+  CHECK(files == clips);
+  CHECK(fs::exists(s.dir / "j1/01_01.animz"));  // a clip named like its file: {stem} alone
+
+  const nlohmann::json doc = nlohmann::json::parse(read_text(s.dir / "j1.json"));
+  CHECK(doc["command"] == "compress");
+  REQUIRE(doc["clips"].size() == clips);
+  for (const auto& c : doc["clips"]) {
+    CHECK(c["ok"] == true);
+    CHECK(c["max_error_mm"].get<double>() <= 0.1);
+    CHECK(c["bytes"].get<uint64_t>() == fs::file_size(c["output"].get<std::string>()));
+  }
+  CHECK(doc["summary"]["clips"] == clips);
+  CHECK(doc["summary"]["threads"] == 1);
+
+  // verify finds each knight file's clip with no --clip, over several files at once.
+  std::vector<std::string> args{"verify", s / "lib/knight.gltf"};
+  for (const animz::Clip& c : knight.clips) args.push_back(s / ("j1/knight_" + animz::cli_test_sanitize(c.name) + ".animz"));
+  args.insert(args.end(), {"--json", "-"});
+  Run v = run_animz(s, args);
+  REQUIRE(v.code == 0);
+  const nlohmann::json vd = nlohmann::json::parse(v.out);
+  REQUIRE(vd["files"].size() == knight.clips.size());
+  for (size_t i = 0; i < knight.clips.size(); ++i) {
+    CHECK(vd["files"][i]["clip"] == knight.clips[i].name);
+    CHECK(vd["files"][i]["bound_held"] == true);
+  }
+
+  // info on several files, as JSON.
+  Run info = run_animz(s, {"info", s / "j1/01_01.animz", args[2], "--json", "-"});
+  REQUIRE(info.code == 0);
+  const nlohmann::json id = nlohmann::json::parse(info.out);
+  REQUIRE(id["files"].size() == 2);
+  CHECK(id["files"][0]["frames"].get<uint32_t>() == animz::import_file(kCmu).clips[0].frame_count);
+  CHECK(id["files"][1]["block_bytes"].size() == id["files"][1]["blocks"].get<size_t>());
+
+  // --clip picks by name or glob; one .animz for several clips is a usage error, never a folder.
+  Run one = run_animz(s, {"compress", s / "lib/knight.gltf", "--clip", knight.clips[1].name, "-o", s / "one.animz"});
+  CHECK(one.code == 0);
+  CHECK(fs::is_regular_file(s.dir / "one.animz"));
+  Run many = run_animz(s, {"compress", s / "lib/knight.gltf", "-o", s / "many.animz"});
+  CHECK(many.code == 2);
+  CHECK(contains(many.err, "clips are selected"));
+  CHECK(!fs::exists(s.dir / "many.animz"));
+  Run none = run_animz(s, {"compress", s / "lib/knight.gltf", "--clip", "NoSuchClip*", "-o", s / "none"});
+  CHECK(none.code == 1);
+  CHECK(contains(none.err, "--clip NoSuchClip*"));
+  Run tmpl = run_animz(s, {"compress", s / "lib", "--clip", "W*", "--clip", "01_01", "-o", s / "t/{stem}-{clip}.animz",
+                           "--quiet"});
+  CHECK(tmpl.code == 0);
+  CHECK(tmpl.out.empty());
+  CHECK(fs::exists(s.dir / "t/01_01-01_01.animz"));
+  // -o - writes the one clip to stdout: the same bytes as the file.
+  Run out = run_animz(s, {"compress", kCmu, "-o", "-", "-j", "1"});
+  CHECK(out.code == 0);
+  CHECK(out.out == read_text(s.dir / "j1/01_01.animz"));
+}
+
+TEST_CASE("--version and the exit codes") {
+  Scratch s("version");
+  Run r = run_animz(s, {"--version"});
+  CHECK(r.code == 0);
+  CHECK(contains(r.out, "animz 0."));
+  CHECK(run_animz(s, {"info", s / "missing.animz"}).code == 1);
+  CHECK(run_animz(s, {"info", "--bogus"}).code == 2);
 }

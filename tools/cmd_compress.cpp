@@ -1,52 +1,66 @@
-// animz compress: imports clips and writes one .animz file per clip, then prints what each one cost: size,
-// ratio, the largest error the compressor measured on the decoded file, and the time.
+// animz compress: a whole clip library in one command. Files, folders and globs in; every selected clip
+// compressed on one pool of -j threads (clips of many files at once, and the blocks of each clip); one .animz
+// per clip, named by naming.h's rules; a table, a one-line summary, and optionally CSV and JSON.
+//
+// Shape (as every command): options -> plan (inputs, imports, clip selection, output names) -> run (the pool)
+// -> report. The output bytes depend only on the clip and settings, never on -j or on scheduling.
 #include <animz/compression/compress.h>
 #include <animz/compression/import.h>
+#include <animz/compression/task_pool.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <iostream>
-#include <set>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <numeric>
 #include <span>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli.h"
-#include "export.h"
+#include "toolkit.h"
 
 namespace animz::cli {
 
 namespace {
 
 namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
 
-// A bar on stderr, only on a terminal: a pipe or a log gets no carriage returns.
-class Progress {
- public:
-  Progress() : on_(isatty(STDERR_FILENO)) {}
-  ~Progress() { clear(); }
+struct Options {
+  std::vector<std::string> inputs, clips;
+  std::string out, rotation = "largest", csv, json;
+  ErrorOptions error;
+  ImportOptions import;
+  CompressSettings settings;
+  uint32_t jobs = 0;
+  bool page_aligned = false, no_skeleton = false, quiet = false, verbose = false;
+};
 
-  void show(double fraction, const std::string& label) {
-    if (!on_) return;
-    constexpr int kWidth = 30;
-    const int fill = std::clamp(int(fraction * kWidth + 0.5), 0, kWidth);
-    std::cerr << "\r\033[K[" << std::string(size_t(fill), '#') << std::string(size_t(kWidth - fill), '.') << "] "
-              << int(fraction * 100.0 + 0.5) << "% " << label << std::flush;
-    shown_ = true;
-  }
-  // Erases the bar, e.g. before an error message.
-  void clear() {
-    if (shown_) std::cerr << "\r\033[K" << std::flush;
-    shown_ = false;
-  }
+// One clip to compress: where it comes from and where it goes.
+struct Job {
+  size_t file = 0;  // index into Plan::files
+  uint32_t clip = 0;
+  std::string output;
+};
 
- private:
-  bool on_;
-  bool shown_ = false;
+struct Plan {
+  std::vector<std::string> files;
+  std::vector<Import> imports;          // one per file; empty clips when its import failed
+  std::vector<std::string> failures;    // messages, in input order
+  std::vector<Job> jobs;
+};
+
+struct Result {
+  bool ok = false;
+  std::string error;
+  uint64_t raw = 0, bytes = 0, skeleton_bytes = 0;
+  double max_error_m = 0.0, seconds = 0.0;
 };
 
 std::string csv_field(const std::string& s) {
@@ -59,186 +73,323 @@ std::string csv_field(const std::string& s) {
   return out + "\"";
 }
 
-struct Result {
-  std::string input, clip, label, output;
-  uint32_t joints = 0, frames = 0;
-  float sample_rate = 0.0f;
-  uint64_t raw = 0, bytes = 0, skeleton_bytes = 0;
-  double max_error_m = 0.0, seconds = 0.0;
+// Progress on stderr, only on a terminal: clips done / total, raw MB/s, ETA. A pipe or a log gets nothing.
+class Progress {
+ public:
+  Progress(bool enabled, size_t total, uint64_t total_raw)
+      : on_(enabled && isatty(STDERR_FILENO)), total_(total), total_raw_(total_raw), start_(Clock::now()) {}
+  ~Progress() { clear(); }
+
+  // Called by any worker when a clip is done.
+  void done(uint64_t raw) {
+    std::lock_guard lock(mutex_);
+    ++done_;
+    raw_ += raw;
+    if (!on_) return;
+    const double s = std::chrono::duration<double>(Clock::now() - start_).count();
+    const double rate = s > 0 ? double(raw_) / s : 0.0;
+    const double eta = rate > 0 ? double(total_raw_ - raw_) / rate : 0.0;
+    char line[160];
+    std::snprintf(line, sizeof line, "\r\033[K%zu/%zu clips, %.1f MB/s raw, ETA %.0f s", done_, total_, rate / 1e6, eta);
+    std::cerr << line << std::flush;
+    shown_ = true;
+  }
+  // Erases the line, e.g. before an error message or the table.
+  void clear() {
+    std::lock_guard lock(mutex_);
+    if (shown_) std::cerr << "\r\033[K" << std::flush;
+    shown_ = false;
+  }
+
+ private:
+  bool on_;
+  size_t total_, done_ = 0;
+  uint64_t total_raw_, raw_ = 0;
+  Clock::time_point start_;
+  bool shown_ = false;
+  std::mutex mutex_;
 };
+
+Parser make_parser(Options& o) {
+  Parser p("compress", "IN... -o OUT [options]",
+           "Compresses every clip of each IN so that every joint stays within the error bound at every frame and\n"
+           "halfway between frames. IN is a clip file (.gltf, .glb, .bvh, .acl.sjson), a folder (searched\n"
+           "recursively for those extensions) or a glob such as 'mocap/*.bvh'. --clip chooses clips by name.\n"
+           "OUT is one .animz file (one clip only), '-' (stdout, one clip only), a template with {stem} {clip}\n"
+           "{index} {name} fields ('out/{stem}_{clip}.animz'), or a folder: OUT/{name}.animz, where {name} is\n"
+           "<stem>_<clip>, or <stem> for a clip named like its file (BVH, sjson); the rule does not depend on how\n"
+           "many clips a file holds (docs/cli.md). Clips of every file and blocks of each clip share one pool of\n"
+           "-j threads; the bytes are the same for any -j. Files are written through a temporary file and a\n"
+           "rename. Prints per clip the raw size (frames x joints x 40 bytes), the file size, the ratio, the\n"
+           "largest error measured on the decoded file (mm) and the time, then a summary line. Exits 1 if any\n"
+           "input or clip fails (the others are still written), 2 for a wrong command line.");
+  p.positional("IN", "clip files, folders or globs (one or more)", &o.inputs, 1);
+  p.text("-o", "OUT", "output file, '-', template or folder (required)", &o.out);
+  p.option("--clip", "NAME|GLOB", "compress only the clips so named (repeatable; default every clip)",
+           [&o](const std::string& v) { o.clips.push_back(v); });
+  o.error.add_to(p);
+  p.number("--sample-rate", "HZ", "a rate in Hz", "resample glTF clips at HZ (default: the clip's own rate)",
+           &o.import.sample_rate, Positive);
+  p.number("--bvh-unit", "M", "a length in metres", "metres per BVH unit (default: guessed from the height)",
+           &o.import.bvh_unit, Positive);
+  p.number("-j", "N", "a whole number", "threads (default 0: every core; same output for any N)", &o.jobs, NonNegative);
+  p.flag("--page-aligned", "start every block on a 4 KiB page (memory mapping, streaming)", &o.page_aligned);
+  p.flag("--no-skeleton", "leave out joint names, parents and rest pose (the engine supplies them)", &o.no_skeleton);
+  p.choice("--rotation-format", "largest|w", "drop the largest quaternion component (default) or W", {"largest", "w"},
+           &o.rotation);
+  p.text("--csv", "FILE", "also write the results as CSV ('-': stdout, instead of the table)", &o.csv);
+  p.text("--json", "FILE", "also write the results as JSON ('-': stdout, instead of the table)", &o.json);
+  p.flag("--quiet", "print errors only (no progress, table or summary)", &o.quiet);
+  p.flag("--verbose", "also print the importers' notes and each clip as it is written", &o.verbose);
+  return p;
+}
+
+// Inputs expanded, imported (in parallel on the pool), clips selected and named.
+Plan plan(const Options& o, TaskPool& pool) {
+  Plan plan;
+  plan.files = expand_inputs(o.inputs);
+  plan.imports.resize(plan.files.size());
+  std::vector<std::string> errors(plan.files.size());
+  pool.parallel_for(uint32_t(plan.files.size()), [&](uint32_t i) {
+    try {
+      plan.imports[i] = import_file(plan.files[i], o.import);
+      if (plan.imports[i].clips.empty()) errors[i] = plan.files[i] + ": no animation to compress";
+    } catch (const std::exception& e) {
+      errors[i] = naming(plan.files[i], e.what());
+    }
+  });
+  std::vector<OutputRequest> requests;
+  std::vector<bool> pattern_used(o.clips.size(), false);
+  for (size_t f = 0; f < plan.files.size(); ++f) {
+    if (!errors[f].empty()) {
+      plan.failures.push_back(errors[f]);
+      continue;
+    }
+    const std::vector<Clip>& clips = plan.imports[f].clips;
+    for (uint32_t c = 0; c < clips.size(); ++c) {
+      if (!clip_selected(clips[c].name, o.clips)) continue;
+      for (size_t k = 0; k < o.clips.size(); ++k) pattern_used[k] = pattern_used[k] || clip_selected(clips[c].name, {o.clips[k]});
+      plan.jobs.push_back({f, c, ""});
+      requests.push_back({plan.files[f], clips[c].name, c});
+    }
+  }
+  for (size_t k = 0; k < o.clips.size(); ++k)
+    if (!pattern_used[k]) plan.failures.push_back("--clip " + o.clips[k] + ": no clip of the inputs matches");
+  const std::vector<std::string> paths = output_paths(o.out, requests, ".animz");
+  for (size_t j = 0; j < plan.jobs.size(); ++j) plan.jobs[j].output = paths[j];
+  return plan;
+}
+
+// Every job on the pool, biggest clips first so the last ones to finish are short. Writes each output as soon
+// as it is compressed.
+std::vector<Result> run(const Options& o, Plan& plan, TaskPool& pool, Progress& progress) {
+  std::vector<Result> results(plan.jobs.size());
+  std::vector<size_t> order(plan.jobs.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  auto raw_of = [&](size_t j) { return plan.imports[plan.jobs[j].file].clips[plan.jobs[j].clip].raw_bytes(); };
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return raw_of(a) > raw_of(b); });
+  if (output_is_folder(o.out, ".animz") && !plan.jobs.empty()) {
+    std::error_code ec;
+    if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec))
+      throw Error(o.out + ": is a file, but the clips need a folder to go in");
+    fs::create_directories(o.out, ec);
+    if (ec) throw Error(o.out + ": cannot create the output folder: " + ec.message());
+  }
+  CompressSettings settings = o.settings;
+  settings.pool = &pool;
+  std::mutex print;
+  pool.parallel_for(uint32_t(order.size()), [&](uint32_t i) {
+    const Job& job = plan.jobs[order[i]];
+    Result& r = results[order[i]];
+    Clip& clip = plan.imports[job.file].clips[job.clip];
+    r.raw = clip.raw_bytes();
+    try {
+      o.error.apply(clip);
+      CompressStats stats;
+      const std::vector<std::byte> bytes = compress(clip, settings, &stats);
+      if (job.output == "-") {
+        std::cout.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+        std::cout.flush();
+        if (!std::cout) throw Error("standard output: write failed");
+      } else {
+        if (fs::path(job.output).has_parent_path()) {
+          std::error_code ec;
+          fs::create_directories(fs::path(job.output).parent_path(), ec);  // a template's folders
+        }
+        write_file_atomic(job.output, bytes);
+      }
+      r.bytes = bytes.size();
+      ClipView view;
+      if (ClipView::open(bytes, view) == Status::Ok) r.skeleton_bytes = view.section_sizes().skeleton;
+      r.max_error_m = stats.max_error;
+      r.seconds = stats.seconds;
+      r.ok = true;
+      if (o.verbose) {
+        progress.clear();
+        std::lock_guard lock(print);
+        std::cerr << "wrote " << job.output << " (" << clip.name << ", " << r.bytes << " bytes)\n";
+      }
+    } catch (const std::exception& e) {
+      r.error = naming(plan.files[job.file], e.what());
+    }
+    progress.done(r.raw);
+    // The clip's samples are no longer needed: a big library need not stay in memory to the end.
+    clip.samples = {};
+    clip.samples.shrink_to_fit();
+  });
+  return results;
+}
+
+// The clip's label in the table: its file too, unless they agree (glTF clips are often "walk" or "animation0").
+std::string label(const std::string& input, const std::string& clip) {
+  return clip == file_stem(input) ? clip : file_stem(input) + "/" + clip;
+}
 
 }  // namespace
 
 int cmd_compress(std::span<const std::string> args) {
-  Parser p("compress", "IN... -o OUT [options]",
-           "Compresses every clip of each IN (.gltf, .glb, .bvh, .acl.sjson) so that every joint stays within the\n"
-           "error bound at every frame and halfway between frames. OUT is a file for one clip; it is a folder\n"
-           "(created if needed) when there are several inputs, when it already is a folder or ends in '/', or\n"
-           "when a glTF file holds several clips. In a folder each clip is <input stem>.animz, or\n"
-           "<input stem>_<clip>.animz for a file with several clips. Files are written through a temporary file\n"
-           "and a rename: an existing OUT is replaced whole or not at all. Prints per clip the raw size (frames x\n"
-           "joints x 40 bytes), the file size, the ratio, the largest error measured on the decoded file and the\n"
-           "compression time. Exits 1 if any input fails (the others are still written).");
-  std::vector<std::string> inputs;
-  std::string out, rotation = "largest", csv;
-  ErrorOptions error;
-  ImportOptions import_options;
-  CompressSettings settings;
-  bool page_aligned = false, no_skeleton = false;
-  p.positional("IN", "clip files to compress (one or more)", &inputs, 1);
-  p.text("-o", "OUT", "output file, or folder for several clips (required)", &out);
-  error.add_to(p);
-  p.number("--sample-rate", "HZ", "a rate in Hz", "resample glTF clips at HZ (default: the clip's own rate)",
-           &import_options.sample_rate, Positive);
-  p.number("--bvh-unit", "M", "a length in metres", "metres per BVH unit (default: guessed from the height)",
-           &import_options.bvh_unit, Positive);
-  p.number("-j", "N", "a whole number", "compression threads (default 0: every core; same output for any N)",
-           &settings.threads, NonNegative);
-  p.flag("--page-aligned", "start every block on a 4 KiB page (memory mapping, streaming)", &page_aligned);
-  p.flag("--no-skeleton", "leave out joint names, parents and rest pose (the engine supplies them)", &no_skeleton);
-  p.text("--rotation-format", "largest|w", "drop the largest quaternion component (default) or W", &rotation);
-  p.text("--csv", "FILE", "also write the results as CSV (for scripts)", &csv);
+  Options o;
+  Parser p = make_parser(o);
   if (auto code = p.parse(args)) return *code;
-  if (out.empty()) return usage_error("compress", "-o OUT is required");
-  if (rotation == "largest")
-    settings.rotation_format = RotationFormat::DropLargest;
-  else if (rotation == "w")
-    settings.rotation_format = RotationFormat::DropW;
-  else
-    return usage_error("compress", "--rotation-format expects 'largest' or 'w', got '" + rotation + "'");
-  settings.page_aligned = page_aligned;
-  settings.embed_skeleton = !no_skeleton;
+  if (o.out.empty()) return p.usage_error("-o OUT is required");
+  if (o.csv == "-" && o.json == "-") return p.usage_error("--csv - and --json - both ask for stdout: give one a file");
+  if (o.out == "-" && (o.csv == "-" || o.json == "-"))
+    return p.usage_error("-o - writes the clip to stdout: --csv and --json need a file then");
+  if (output_is_folder(o.out, ".animz") && fs::path(o.out).has_extension() && !fs::is_directory(o.out))
+    return p.usage_error("OUT must be an .animz file, '-', a template or a folder, got '" + o.out + "'");
+  if (o.quiet && o.verbose) return p.usage_error("--quiet and --verbose exclude each other");
+  o.settings.rotation_format = o.rotation == "w" ? RotationFormat::DropW : RotationFormat::DropLargest;
+  o.settings.page_aligned = o.page_aligned;
+  o.settings.embed_skeleton = !o.no_skeleton;
 
-  std::error_code ec;
-  const bool out_is_dir = fs::is_directory(out, ec);
-  const bool many_inputs = inputs.size() > 1;
-  const bool folder_asked = out_is_dir || out.back() == '/';
-  bool folder_ready = out_is_dir;
-  auto make_folder = [&] {
-    if (folder_ready) return;
-    if (fs::exists(out, ec) && !fs::is_directory(out, ec))
-      throw Error(out + ": is a file, but several clips need a folder to go in");
-    fs::create_directories(out, ec);
-    if (ec) throw Error(out + ": cannot create the output folder: " + ec.message());
-    folder_ready = true;
-  };
+  const auto start = Clock::now();
+  TaskPool pool(o.jobs);
+  Plan pl;
+  try {
+    pl = plan(o, pool);
+  } catch (const UsageError& e) {
+    return p.usage_error(e.what());
+  }
+  const std::vector<Job>& jobs = pl.jobs;
+  uint64_t total_raw = 0;
+  for (const Job& j : jobs) total_raw += pl.imports[j.file].clips[j.clip].raw_bytes();
+  for (const std::string& f : pl.failures) std::cerr << "animz compress: " << f << "\n";
+  if (o.verbose)
+    for (size_t f = 0; f < pl.files.size(); ++f)
+      for (const std::string& note : pl.imports[f].notes)
+        std::cerr << (note.starts_with(pl.files[f]) ? note : pl.files[f] + ": " + note) << "\n";
 
-  Progress progress;
+  Progress progress(!o.quiet && o.out != "-", jobs.size(), total_raw);
   std::vector<Result> results;
-  std::set<std::string> written;
-  int failures = 0;
-  auto fail = [&](const std::string& message) {
+  try {
+    results = run(o, pl, pool, progress);
+  } catch (const std::exception& e) {
     progress.clear();
-    std::cerr << "animz compress: " << message << "\n";
-    ++failures;
-  };
-
-  for (size_t i = 0; i < inputs.size(); ++i) {
-    const std::string& path = inputs[i];
-    const std::string name = fs::path(path).filename().string();
-    if (many_inputs) progress.show(double(i) / double(inputs.size()), name);
-    Import imported;
-    try {
-      imported = import_file(path, import_options);
-    } catch (const std::exception& e) {
-      fail(naming(path, e.what()));
-      continue;
-    }
-    if (imported.clips.empty()) {
-      fail(path + ": no animation to compress");
-      continue;
-    }
-    const bool several = imported.clips.size() > 1;
-    const bool to_folder = many_inputs || folder_asked || several;
-    for (size_t c = 0; c < imported.clips.size(); ++c) {
-      Clip& clip = imported.clips[c];
-      // A bar only for batches: one clip is done before anyone would read it.
-      if (many_inputs || several)
-        progress.show((double(i) + double(c) / double(imported.clips.size())) / double(inputs.size()),
-                      name + (several ? " " + clip.name : ""));
-      try {
-        error.apply(clip);
-        std::string target = out;
-        if (to_folder) {
-          make_folder();
-          const std::string base = sanitize(file_stem(path) + (several ? "_" + clip.name : ""));
-          target = (fs::path(out) / (base + ".animz")).string();
-          // Two inputs with one stem (a.bvh, other/a.bvh) must not overwrite each other.
-          for (int k = 2; written.count(target); ++k)
-            target = (fs::path(out) / (base + "_" + std::to_string(k) + ".animz")).string();
-        }
-        CompressStats stats;
-        const std::vector<std::byte> bytes = compress(clip, settings, &stats);
-        try {
-          write_file_atomic(target, bytes);
-        } catch (const std::exception& e) {
-          fail(e.what());  // names the output, which is what went wrong
-          continue;
-        }
-        written.insert(target);
-
-        Result r;
-        r.input = path;
-        r.clip = clip.name;
-        // The table names a clip by its file too, unless they agree: glTF clips are often "walk" or "animation0".
-        r.label = clip.name == file_stem(path) ? clip.name : file_stem(path) + "/" + clip.name;
-        r.output = target;
-        r.joints = clip.joint_count();
-        r.frames = clip.frame_count;
-        r.sample_rate = clip.sample_rate;
-        r.raw = clip.raw_bytes();
-        r.bytes = bytes.size();
-        ClipView view;
-        if (ClipView::open(bytes, view) == Status::Ok) r.skeleton_bytes = view.section_sizes().skeleton;
-        r.max_error_m = stats.max_error;
-        r.seconds = stats.seconds;
-        results.push_back(r);
-      } catch (const std::exception& e) {
-        fail(naming(path, e.what()));
-      }
-    }
+    std::cerr << "animz compress: " << e.what() << "\n";
+    return kExitFailure;
   }
   progress.clear();
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  size_t failures = pl.failures.size();
+  for (const Result& r : results)
+    if (!r.ok) {
+      std::cerr << "animz compress: " << r.error << "\n";
+      ++failures;
+    }
 
-  if (!results.empty()) {
-    Table t({"<clip", "joints", "frames", "raw bytes", "bytes", "ratio", "max error (cm)", "time (s)", "<output"});
-    uint64_t raw = 0, bytes = 0;
-    double worst = 0.0, seconds = 0.0;
-    for (const Result& r : results) {
-      t.add({r.label, std::to_string(r.joints), std::to_string(r.frames), std::to_string(r.raw),
-             std::to_string(r.bytes), fixed(double(r.raw) / double(r.bytes), 2), fixed(r.max_error_m * 100.0, 5),
-             fixed(r.seconds, 3), r.output});
+  // Report: table and summary on stdout (unless stdout carries the clip, the CSV or the JSON), CSV, JSON.
+  uint64_t raw = 0, bytes = 0;
+  double worst = 0.0;
+  size_t written = 0;
+  for (const Result& r : results)
+    if (r.ok) {
       raw += r.raw;
       bytes += r.bytes;
       worst = std::max(worst, r.max_error_m);
-      seconds += r.seconds;
+      ++written;
     }
-    if (results.size() > 1) {
-      t.rule();
-      t.add({std::to_string(results.size()) + " clips", "", "", std::to_string(raw), std::to_string(bytes),
-             fixed(double(raw) / double(bytes), 2), fixed(worst * 100.0, 5), fixed(seconds, 3), ""});
+  const double mb_s = wall > 0 ? double(raw) / 1e6 / wall : 0.0, clips_s = wall > 0 ? double(written) / wall : 0.0;
+  const bool stdout_taken = o.out == "-" || o.csv == "-" || o.json == "-";
+  if (!o.quiet && !stdout_taken && written > 0) {
+    Table t({"<clip", "joints", "frames", "raw bytes", "bytes", "ratio", "max error (mm)", "time (s)", "<output"});
+    for (size_t j = 0; j < jobs.size(); ++j) {
+      const Result& r = results[j];
+      if (!r.ok) continue;
+      const Clip& c = pl.imports[jobs[j].file].clips[jobs[j].clip];
+      t.add({label(pl.files[jobs[j].file], c.name), std::to_string(c.joint_count()), std::to_string(c.frame_count),
+             std::to_string(r.raw), std::to_string(r.bytes), fixed(double(r.raw) / double(r.bytes), 2),
+             fixed(r.max_error_m * 1000.0, 4), fixed(r.seconds, 3), jobs[j].output});
     }
     t.print(std::cout);
   }
+  if (!o.quiet) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "%zu clip(s) from %zu file(s): %.2f MB raw -> %.2f MB (ratio %.2f), max error %.4f mm, %.2f s on %u "
+                  "thread(s): %.1f MB/s raw, %.1f clips/s%s",
+                  written, pl.files.size(), double(raw) / 1e6, double(bytes) / 1e6,
+                  bytes ? double(raw) / double(bytes) : 0.0, worst * 1000.0, wall, pool.threads(), mb_s, clips_s,
+                  failures ? (", " + std::to_string(failures) + " failed").c_str() : "");
+    (stdout_taken ? std::cerr : std::cout) << line << "\n";
+  }
 
-  if (!csv.empty()) {
-    std::ostringstream s;
-    s << "input,clip,output,joints,frames,sample_rate_hz,raw_bytes,bytes,skeleton_bytes,max_error_cm,compress_s\n";
-    for (const Result& r : results) {
-      char nums[160];
-      std::snprintf(nums, sizeof nums, "%u,%u,%.9g,%llu,%llu,%llu,%.6f,%.4f", r.joints, r.frames, double(r.sample_rate),
-                    static_cast<unsigned long long>(r.raw), static_cast<unsigned long long>(r.bytes),
-                    static_cast<unsigned long long>(r.skeleton_bytes), r.max_error_m * 100.0, r.seconds);
-      s << csv_field(r.input) << ',' << csv_field(r.clip) << ',' << csv_field(r.output) << ',' << nums << "\n";
+  try {
+    if (!o.csv.empty()) {
+      std::ostringstream s;
+      s << "input,clip,output,joints,frames,sample_rate_hz,raw_bytes,bytes,skeleton_bytes,max_error_mm,compress_s\n";
+      for (size_t j = 0; j < jobs.size(); ++j) {
+        const Result& r = results[j];
+        if (!r.ok) continue;
+        const Clip& c = pl.imports[jobs[j].file].clips[jobs[j].clip];
+        char nums[160];
+        std::snprintf(nums, sizeof nums, "%u,%u,%.9g,%llu,%llu,%llu,%.6f,%.4f", c.joint_count(), c.frame_count,
+                      double(c.sample_rate), static_cast<unsigned long long>(r.raw),
+                      static_cast<unsigned long long>(r.bytes), static_cast<unsigned long long>(r.skeleton_bytes),
+                      r.max_error_m * 1000.0, r.seconds);
+        s << csv_field(pl.files[jobs[j].file]) << ',' << csv_field(c.name) << ',' << csv_field(jobs[j].output) << ','
+          << nums << "\n";
+      }
+      write_output(o.csv, s.str());
     }
-    const std::string text = s.str();
-    std::vector<std::byte> bytes(text.size());
-    std::memcpy(bytes.data(), text.data(), text.size());
-    try {
-      write_file_atomic(csv, bytes);
-    } catch (const std::exception& e) {
-      fail(e.what());
+    if (!o.json.empty()) {
+      nlohmann::ordered_json doc;
+      doc["animz_version"] = version();
+      doc["command"] = "compress";
+      nlohmann::ordered_json clips = nlohmann::ordered_json::array();
+      for (size_t j = 0; j < jobs.size(); ++j) {
+        const Result& r = results[j];
+        const Clip& c = pl.imports[jobs[j].file].clips[jobs[j].clip];
+        nlohmann::ordered_json e;
+        e["input"] = pl.files[jobs[j].file];
+        e["clip"] = c.name;
+        e["output"] = jobs[j].output;
+        e["ok"] = r.ok;
+        if (!r.ok) {
+          e["error"] = r.error;
+        } else {
+          e["joints"] = c.joint_count();
+          e["frames"] = c.frame_count;
+          e["sample_rate_hz"] = c.sample_rate;
+          e["raw_bytes"] = r.raw;
+          e["bytes"] = r.bytes;
+          e["skeleton_bytes"] = r.skeleton_bytes;
+          e["ratio"] = double(r.raw) / double(r.bytes);
+          e["max_error_mm"] = r.max_error_m * 1000.0;
+          e["compress_s"] = r.seconds;
+        }
+        clips.push_back(std::move(e));
+      }
+      doc["clips"] = std::move(clips);
+      doc["failures"] = pl.failures;
+      doc["summary"] = {{"files", pl.files.size()}, {"clips", written},       {"failed", failures},
+                        {"raw_bytes", raw},          {"bytes", bytes},         {"max_error_mm", worst * 1000.0},
+                        {"wall_s", wall},            {"threads", pool.threads()}, {"raw_mb_per_s", mb_s},
+                        {"clips_per_s", clips_s}};
+      write_output(o.json, doc.dump(2) + "\n");
     }
+  } catch (const std::exception& e) {
+    std::cerr << "animz compress: " << e.what() << "\n";
+    ++failures;
   }
   return failures ? kExitFailure : kExitOk;
 }

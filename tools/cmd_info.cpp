@@ -6,12 +6,13 @@
 #include <cinttypes>
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "cli.h"
-#include "export.h"
+#include "toolkit.h"
 
 namespace animz::cli {
 
@@ -32,49 +33,119 @@ std::string flag_names(uint32_t flags) {
 
 const char* kSubTrackNames[3] = {"rotation", "translation", "scale"};
 
-}  // namespace
+// What info reports about one file: gathered once, printed as text or JSON.
+struct Info {
+  uint16_t version = 0;
+  uint64_t histogram[format::kRateCount] = {};
+  std::vector<uint64_t> block_bytes;     // per block
+  std::vector<double> block_bits;        // per block: mean bits per animated component per frame
+  std::vector<double> mean;              // per joint x sub-track: mean bits per component per frame, -1 if not animated
+  uint64_t blocks_total = 0;
+  size_t animated = 0;
+};
 
-int cmd_info(std::span<const std::string> args) {
-  Parser p("info", "FILE",
-           "Prints what an .animz file holds: joints, frames, rate, flags and rotation format; the bytes of each\n"
-           "section; a histogram of the bit rates chosen over every block and animated sub-track (0 bits: constant\n"
-           "within the block, 32: raw float); and per joint how its rotation (R), translation (T) and scale (S)\n"
-           "are stored: at the rest pose (default), one value for the clip (constant), or animated with the mean\n"
-           "bits per component per frame. Every block is read, so a damaged block is reported (exit 1).");
-  std::vector<std::string> files;
-  p.positional("FILE", "the .animz file", &files, 1);
-  if (auto code = p.parse(args)) return *code;
-  if (files.size() != 1) return usage_error("info", "expected one FILE, got " + std::to_string(files.size()));
-
-  const std::unique_ptr<AnimzFile> file = open_animz(files[0]);
-  const ClipView& v = file->view;
-  const std::string& path = file->path;
-
+Info gather(const AnimzFile& file) {
+  const ClipView& v = file.view;
+  const std::string& path = file.path;
   Decoder decoder;
   if (const Status s = decoder.init(v); s != Status::Ok) throw Error(path + ": " + describe(s));
   const std::span<const AnimatedTrack> tracks = decoder.tracks();
-
+  Info info;
+  info.animated = tracks.size();
   // Rates of every block, and per animated sub-track the frame-weighted sum of bits.
-  uint64_t histogram[format::kRateCount] = {};
   std::vector<double> track_bits(tracks.size(), 0.0);
   std::vector<uint8_t> rates(tracks.size());
-  uint64_t block_bytes = 0;
   for (uint32_t b = 0; b < v.block_count(); ++b) {
     if (const Status s = decoder.block_rates(b, v.block_bytes(b), rates); s != Status::Ok)
       throw Error(path + ": block " + std::to_string(b) + ": " + describe(s));
-    block_bytes += v.block_range(b).size;
+    info.block_bytes.push_back(v.block_range(b).size);
+    info.blocks_total += v.block_range(b).size;
+    double sum = 0.0;
     for (size_t t = 0; t < tracks.size(); ++t) {
       const uint8_t r = rates[t] < format::kRateCount ? rates[t] : uint8_t(format::kRateFloat);
-      ++histogram[r];
+      ++info.histogram[r];
       track_bits[t] += double(format::kBitRates[r]) * v.block_frames(b);
+      sum += double(format::kBitRates[r]);
     }
+    info.block_bits.push_back(tracks.empty() ? 0.0 : sum / double(tracks.size()));
   }
+  info.mean.assign(size_t(v.joint_count()) * 3, -1.0);
+  for (size_t t = 0; t < tracks.size(); ++t)
+    info.mean[size_t(tracks[t].joint) * 3 + tracks[t].sub_track] = track_bits[t] / double(v.frame_count());
+  info.version = uint16_t(uint16_t(file.bytes[4]) | uint16_t(uint16_t(file.bytes[5]) << 8));
+  return info;
+}
 
+const char* kind_name(uint8_t kind) {
+  return kind == format::kDefault ? "default" : kind == format::kConstant ? "constant" : "animated";
+}
+
+nlohmann::ordered_json to_json(const AnimzFile& file, const Info& info) {
+  const ClipView& v = file.view;
+  nlohmann::ordered_json j;
+  j["path"] = file.path;
+  j["format_version"] = info.version;
+  j["joints"] = v.joint_count();
+  j["skeleton_embedded"] = v.has_skeleton();
+  j["frames"] = v.frame_count();
+  j["sample_rate_hz"] = v.sample_rate();
+  j["duration_s"] = v.duration();
+  j["blocks"] = v.block_count();
+  j["block_frames"] = format::kBlockFrames;
+  std::vector<std::string> flags;
+  if (v.flags() & format::kFlagDropLargest) flags.push_back("drop-largest");
+  if (v.flags() & format::kFlagPageAligned) flags.push_back("page-aligned");
+  if (v.flags() & format::kFlagSkeleton) flags.push_back("skeleton");
+  j["flags"] = flags;
+  j["rotation_format"] = (v.flags() & format::kFlagDropLargest) ? "drop-largest" : "drop-w";
+  const uint32_t sub_tracks = v.joint_count() * 3;
+  j["sub_tracks"] = {{"default", sub_tracks - v.animated_count() - v.constant_count()},
+                     {"constant", v.constant_count()},
+                     {"animated", v.animated_count()}};
+  char hash[32];
+  std::snprintf(hash, sizeof hash, "%016" PRIx64, v.skeleton_hash());
+  j["skeleton_hash"] = hash;
+  j["bytes"] = v.file_size();
+  const uint64_t raw = uint64_t(v.frame_count()) * v.joint_count() * 40u;
+  j["raw_bytes"] = raw;
+  j["ratio"] = double(raw) / double(v.file_size());
+  const ClipView::SectionSizes sz = v.section_sizes();
+  j["sections"] = {{"header", sz.header},           {"track_kinds", sz.kinds},
+                   {"constants", sz.constants},     {"clip_ranges", sz.clip_ranges},
+                   {"block_index", sz.block_index}, {"skeleton", sz.skeleton},
+                   {"metadata", v.metadata_size()}, {"blocks", info.blocks_total}};
+  nlohmann::ordered_json rates = nlohmann::ordered_json::array();
+  for (uint32_t r = 0; r < format::kRateCount; ++r)
+    rates.push_back({{"bits", format::kBitRates[r]}, {"count", info.histogram[r]}});
+  j["bit_rates"] = std::move(rates);
+  j["block_bytes"] = info.block_bytes;
+  j["block_mean_bits"] = info.block_bits;
+  nlohmann::ordered_json joints = nlohmann::ordered_json::array();
+  for (uint32_t n = 0; n < v.joint_count(); ++n) {
+    nlohmann::ordered_json e;
+    e["index"] = n;
+    e["name"] = v.has_skeleton() ? nlohmann::ordered_json(std::string(v.joint_name(n))) : nlohmann::ordered_json();
+    e["parent"] = v.has_skeleton() ? v.parent(n) : -2;
+    for (uint32_t s = 0; s < 3; ++s) {
+      nlohmann::ordered_json st{{"kind", kind_name(v.kind(n, s))}};
+      if (v.kind(n, s) == format::kAnimated) st["mean_bits"] = info.mean[size_t(n) * 3 + s];
+      e[kSubTrackNames[s]] = std::move(st);
+    }
+    joints.push_back(std::move(e));
+  }
+  j["joint_tracks"] = std::move(joints);
+  return j;
+}
+
+void print_text(const AnimzFile& file, const Info& info);
+
+void print_text(const AnimzFile& file, const Info& info) {
+  const ClipView& v = file.view;
+  const std::string& path = file.path;
   const uint32_t sub_tracks = v.joint_count() * 3;
   const uint32_t defaults = sub_tracks - v.animated_count() - v.constant_count();
-  const uint16_t version = uint16_t(uint16_t(file->bytes[4]) | uint16_t(uint16_t(file->bytes[5]) << 8));
   std::printf("%s\n", path.c_str());
-  std::printf("  format version   %u\n", unsigned(version));
+  std::printf("  format version   %u\n", unsigned(info.version));
   std::printf("  joints           %u%s\n", v.joint_count(),
               v.has_skeleton() ? " (skeleton embedded)" : " (no skeleton)");
   std::printf("  frames           %u at %g Hz, %.3f s, %u blocks of up to %u frames\n", v.frame_count(),
@@ -105,41 +176,37 @@ int cmd_info(std::span<const std::string> args) {
   section("skeleton", sz.skeleton);
   // Whatever the sections and blocks do not account for is alignment padding.
   if (v.metadata_size() > listed) section("metadata padding", v.metadata_size() - listed);
-  section("blocks", block_bytes);
-  if (v.file_size() > v.metadata_size() + block_bytes)
-    section("block padding", v.file_size() - v.metadata_size() - block_bytes);
+  section("blocks", info.blocks_total);
+  if (v.file_size() > v.metadata_size() + info.blocks_total)
+    section("block padding", v.file_size() - v.metadata_size() - info.blocks_total);
   sections.rule();
   section("total", v.file_size());
   std::printf("\n");
   sections.print(std::cout);
 
   uint64_t rate_total = 0;
-  for (uint64_t c : histogram) rate_total += c;
-  std::printf("\nbit rates per component, over %u blocks x %zu animated sub-tracks:\n", v.block_count(), tracks.size());
+  for (uint64_t c : info.histogram) rate_total += c;
+  std::printf("\nbit rates per component, over %u blocks x %zu animated sub-tracks:\n", v.block_count(), info.animated);
   if (rate_total == 0) {
     std::printf("  (no animated sub-track)\n");
   } else {
     uint64_t peak = 0;
-    for (uint64_t c : histogram) peak = std::max(peak, c);
+    for (uint64_t c : info.histogram) peak = std::max(peak, c);
     constexpr int kBar = 40;
     for (uint32_t r = 0; r < format::kRateCount; ++r) {
-      const int len = int((histogram[r] * kBar + peak - 1) / peak);  // any use shows at least one mark
+      const int len = int((info.histogram[r] * kBar + peak - 1) / peak);  // any use shows at least one mark
       const char* what = r == format::kRateConstant ? "  (constant in block)"
                          : r == format::kRateFloat  ? "  (float)"
                                                     : "";
       char head[64];
-      std::snprintf(head, sizeof head, "  %2u bits %8" PRIu64 " %6s  ", unsigned(format::kBitRates[r]), histogram[r],
-                    percent(double(histogram[r]), double(rate_total)).c_str());
+      std::snprintf(head, sizeof head, "  %2u bits %8" PRIu64 " %6s  ", unsigned(format::kBitRates[r]), info.histogram[r],
+                    percent(double(info.histogram[r]), double(rate_total)).c_str());
       std::string line = head + std::string(size_t(len), '#') + what;
       while (line.back() == ' ') line.pop_back();
       std::printf("%s\n", line.c_str());
     }
   }
 
-  // Mean bits per joint sub-track: the animated ones are in file order; map each to its joint.
-  std::vector<double> mean(size_t(v.joint_count()) * 3, -1.0);
-  for (size_t t = 0; t < tracks.size(); ++t)
-    mean[size_t(tracks[t].joint) * 3 + tracks[t].sub_track] = track_bits[t] / double(v.frame_count());
   Table joints({"joint", "<name", "<parent", "<R", "<T", "<S"});
   for (uint32_t j = 0; j < v.joint_count(); ++j) {
     std::vector<std::string> row{
@@ -154,7 +221,7 @@ int cmd_info(std::span<const std::string> args) {
           row.push_back("constant");
           break;
         default:
-          row.push_back("animated " + fixed(mean[size_t(j) * 3 + s], 1) + " bits");
+          row.push_back("animated " + fixed(info.mean[size_t(j) * 3 + s], 1) + " bits");
           break;
       }
     }
@@ -163,7 +230,49 @@ int cmd_info(std::span<const std::string> args) {
   std::printf("\njoints (R, T, S: how the %s, %s and %s are stored; bits per component per frame):\n",
               kSubTrackNames[0], kSubTrackNames[1], kSubTrackNames[2]);
   joints.print(std::cout);
-  return kExitOk;
+}
+
+}  // namespace
+
+int cmd_info(std::span<const std::string> args) {
+  Parser p("info", "FILE... [--json OUT]",
+           "Prints what each .animz FILE holds: joints, frames, rate, flags and rotation format; the bytes of each\n"
+           "section; a histogram of the bit rates chosen over every block and animated sub-track (0 bits: constant\n"
+           "within the block, 32: raw float); and per joint how its rotation (R), translation (T) and scale (S)\n"
+           "are stored: at the rest pose (default), one value for the clip (constant), or animated with the mean\n"
+           "bits per component per frame. --json writes the same as one JSON document (fields: docs/cli.md).\n"
+           "Every block is read, so a damaged block is reported; exits 1 if any FILE is bad (the others are\n"
+           "still reported).");
+  std::vector<std::string> files;
+  std::string json;
+  p.positional("FILE", "the .animz files", &files, 1);
+  p.text("--json", "OUT", "write JSON to OUT ('-': stdout, instead of the text)", &json);
+  if (auto code = p.parse(args)) return *code;
+
+  int failures = 0;
+  nlohmann::ordered_json doc;
+  doc["animz_version"] = version();
+  doc["command"] = "info";
+  doc["files"] = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < files.size(); ++i) {
+    try {
+      const std::unique_ptr<AnimzFile> file = open_animz(files[i]);
+      const Info info = gather(*file);
+      if (json != "-") {
+        if (i > 0) std::printf("\n");
+        print_text(*file, info);
+      }
+      if (!json.empty()) doc["files"].push_back(to_json(*file, info));
+    } catch (const std::exception& e) {
+      std::fflush(stdout);
+      std::cerr << "animz info: " << e.what() << "\n";
+      if (!json.empty()) doc["files"].push_back({{"path", files[i]}, {"error", e.what()}});
+      ++failures;
+    }
+  }
+  std::fflush(stdout);
+  if (!json.empty()) write_output(json, doc.dump(2) + "\n");
+  return failures ? kExitFailure : kExitOk;
 }
 
 }  // namespace animz::cli

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
 #include <string>
@@ -15,14 +16,11 @@
 #include <vector>
 
 #include "cli.h"
-#include "export.h"
+#include "toolkit.h"
 
 namespace animz::cli {
 
 namespace {
-
-// Not a usage error: verify's own "the check failed" status, distinct from 1 (could not check).
-constexpr int kExitBoundBroken = 2;
 
 bool matches(const Clip& c, const ClipView& v) {
   return c.joint_count() == v.joint_count() && c.frame_count == v.frame_count();
@@ -41,7 +39,9 @@ int pick(const Import& imported, const ClipView& v, const std::string& wanted, c
       continue;
     }
     if (!matches(c, v)) continue;
-    if (file_stem(file) == sanitize(file_stem(source) + "_" + c.name)) return int(i);
+    // The names compress gives ({name}, {stem}_{clip}, {clip}: naming.h) point at this clip.
+    const std::string stem = file_stem(file);
+    if (stem == sanitize(file_stem(source) + "_" + c.name) || stem == sanitize(c.name)) return int(i);
     if (first < 0) first = int(i);
   }
   return first;
@@ -65,69 +65,77 @@ std::string describe_bound(const Clip& clip) {
       shell = e.shell_distance;
       break;
     }
-  s += same_shell ? " at a " + fixed(shell * 100.0, 2) + " cm shell" : " at per-joint shell distances";
-  if (high) s += " (" + std::to_string(high) + " high-accuracy joint(s) at 1 m)";
+  s += same_shell ? " at a " + fixed(shell * 1000.0, 1) + " mm shell" : " at per-joint shell distances";
+  if (high) s += " (" + std::to_string(high) + " high-accuracy joint(s) at 1000 mm)";
   return s;
 }
 
-}  // namespace
-
-int cmd_verify(std::span<const std::string> args) {
-  Parser p("verify", "SOURCE FILE [options]",
-           "Imports SOURCE, the file FILE was compressed from, and takes its clip --clip NAME, or else the one\n"
-           "with FILE's joint and frame counts (preferring the clip FILE is named after, <stem>_<clip>.animz).\n"
-           "Decodes FILE and measures the error of every joint at every frame and halfway between frames: max,\n"
-           "99th percentile, the share within the bound, and where the worst error is. Joints are matched by\n"
-           "name when FILE embeds its skeleton. Exits 0 when the bound held everywhere, 2 when it was broken,\n"
-           "1 on an error.");
+struct Options {
   std::vector<std::string> files;
-  std::string clip_name;
+  std::string clip_name, json;
   ErrorOptions error;
-  ImportOptions options;
-  p.positional("SOURCE FILE", "the source clip file and the .animz file", &files, 2);
-  error.add_to(p);
-  p.text("--clip", "NAME", "the clip of a multi-clip glTF SOURCE (default: the first that fits)", &clip_name);
-  p.number("--sample-rate", "HZ", "a rate in Hz", "resample a glTF SOURCE at HZ (default: FILE's rate if needed)",
-           &options.sample_rate, Positive);
-  p.number("--bvh-unit", "M", "a length in metres", "metres per BVH unit (default: guessed from the height)",
-           &options.bvh_unit, Positive);
-  if (auto code = p.parse(args)) return *code;
-  if (files.size() != 2)
-    return usage_error("verify", "expected SOURCE and FILE, got " + std::to_string(files.size()) + " arguments");
-  const std::string& source = files[0];
+  ImportOptions import;
+};
 
-  const std::unique_ptr<AnimzFile> file = open_animz(files[1]);
-  const ClipView& v = file->view;
+// One FILE measured against its clip of SOURCE.
+struct Verdict {
+  std::string file, clip;
+  uint32_t joints = 0, frames = 0;
+  float sample_rate = 0.0f;
+  std::string bound;
+  ErrorReport report;
+  std::string worst_joint, where;
+  double seconds = 0.0;
+};
 
-  auto load = [&](const ImportOptions& o) {
+// SOURCE imported at most once per sample rate (a multi-clip glTF is checked against many files).
+class SourceCache {
+ public:
+  SourceCache(std::string source, ImportOptions options) : source_(std::move(source)), options_(std::move(options)) {}
+  const std::string& path() const { return source_; }
+  Import& get(float rate) {
+    for (auto& [r, imported] : cache_)
+      if (r == rate) return imported;
+    ImportOptions o = options_;
+    o.sample_rate = rate;
     try {
-      return import_file(source, o);
+      cache_.emplace_back(rate, import_file(source_, o));
     } catch (const Error& e) {
-      throw Error(naming(source, e.what()));
+      throw Error(naming(source_, e.what()));
     }
-  };
-  Import imported = load(options);
-  int index = pick(imported, v, clip_name, source, file->path);
+    return cache_.back().second;
+  }
+  float own_rate() const { return options_.sample_rate; }
+
+ private:
+  std::string source_;
+  ImportOptions options_;
+  std::vector<std::pair<float, Import>> cache_;
+};
+
+Verdict verify_one(const Options& o, SourceCache& sources, const std::string& path) {
+  const std::unique_ptr<AnimzFile> file = open_animz(path);
+  const ClipView& v = file->view;
+  const std::string& source = sources.path();
+  Import* imported = &sources.get(sources.own_rate());
+  int index = pick(*imported, v, o.clip_name, source, file->path);
   // A glTF clip compressed at another rate than its own imports with other frame counts: try FILE's rate.
-  if ((index < 0 || !matches(imported.clips[size_t(index)], v)) && options.sample_rate == 0.0f &&
+  if ((index < 0 || !matches(imported->clips[size_t(index)], v)) && sources.own_rate() == 0.0f &&
       (ends_with_ci(source, ".gltf") || ends_with_ci(source, ".glb"))) {
-    ImportOptions again = options;
-    again.sample_rate = v.sample_rate();
-    imported = load(again);
-    index = pick(imported, v, clip_name, source, file->path);
+    imported = &sources.get(v.sample_rate());
+    index = pick(*imported, v, o.clip_name, source, file->path);
   }
   if (index < 0) {
-    if (!clip_name.empty()) throw Error(source + ": no clip named '" + clip_name + "'");
+    if (!o.clip_name.empty()) throw Error(source + ": no clip named '" + o.clip_name + "'");
     throw Error(source + ": no clip has the " + std::to_string(v.joint_count()) + " joints and " +
                 std::to_string(v.frame_count()) + " frames of " + file->path);
   }
-  Clip& raw = imported.clips[size_t(index)];
+  Clip raw = imported->clips[size_t(index)];  // a copy: the error options change it
   if (!matches(raw, v))
     throw Error(source + ": clip '" + raw.name + "' has " + std::to_string(raw.joint_count()) + " joints and " +
                 std::to_string(raw.frame_count) + " frames, " + file->path + " has " + std::to_string(v.joint_count()) +
                 " and " + std::to_string(v.frame_count()));
-  error.apply(raw);
-
+  o.error.apply(raw);
   // Joint j of the file is joint to_raw[j] of the source: the same name when the file has names for all.
   const uint32_t n = v.joint_count();
   std::vector<uint32_t> to_raw(n);
@@ -166,25 +174,106 @@ int cmd_verify(std::span<const std::string> args) {
     for (uint32_t j = 0; j < n; ++j) out[to_raw[j]] = pose[j];
   };
   const auto start = std::chrono::steady_clock::now();
-  const ErrorReport r = measure_error(raw, lossy, true);
+  Verdict out;
+  out.report = measure_error(raw, lossy, true);
+  const ErrorReport& r = out.report;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const double frame = r.worst_time * double(raw.sample_rate);
-  const std::string where = r.worst_at_midpoint ? "between frames " + std::to_string(uint64_t(std::floor(frame))) +
-                                                      " and " + std::to_string(uint64_t(std::floor(frame)) + 1)
-                                                : "at frame " + std::to_string(uint64_t(std::llround(frame)));
-  std::printf("%s against %s (clip '%s': %u joints, %u frames at %g Hz; every frame and midpoint)\n",
-              file->path.c_str(), source.c_str(), raw.name.c_str(), n, raw.frame_count, double(raw.sample_rate));
-  std::printf("  bound          %s\n", describe_bound(raw).c_str());
-  std::printf("  max error      %.6f cm  (%.5f mm)\n", r.max * 100.0, r.max * 1000.0);
-  std::printf("  worst          joint '%s', t = %.4f s, %s\n", raw.skeleton.names[r.worst_joint].c_str(), r.worst_time,
-              where.c_str());
-  std::printf("  p99            %.6f cm  (%.5f mm)\n", r.p99 * 100.0, r.p99 * 1000.0);
+  out.where = r.worst_at_midpoint ? "between frames " + std::to_string(uint64_t(std::floor(frame))) + " and " +
+                                        std::to_string(uint64_t(std::floor(frame)) + 1)
+                                  : "at frame " + std::to_string(uint64_t(std::llround(frame)));
+  out.file = file->path;
+  out.clip = raw.name;
+  out.joints = n;
+  out.frames = raw.frame_count;
+  out.sample_rate = raw.sample_rate;
+  out.bound = describe_bound(raw);
+  out.worst_joint = raw.skeleton.names[r.worst_joint];
+  out.seconds = seconds;
+  return out;
+}
+
+void print_text(const Verdict& d, const std::string& source) {
+  const ErrorReport& r = d.report;
+  std::printf("%s against %s (clip '%s': %u joints, %u frames at %g Hz; every frame and midpoint)\n", d.file.c_str(),
+              source.c_str(), d.clip.c_str(), d.joints, d.frames, double(d.sample_rate));
+  std::printf("  bound          %s\n", d.bound.c_str());
+  std::printf("  max error      %.5f mm\n", r.max * 1000.0);
+  std::printf("  worst          joint '%s', t = %.4f s, %s\n", d.worst_joint.c_str(), r.worst_time, d.where.c_str());
+  std::printf("  p99            %.5f mm\n", r.p99 * 1000.0);
   std::printf("  within bound   %.3f%% of %llu joint-samples\n", r.pct_within,
               static_cast<unsigned long long>(r.joint_samples));
-  std::printf("  measured in    %.3f s\n", seconds);
+  std::printf("  measured in    %.3f s\n", d.seconds);
   std::printf("  result         %s\n", r.bound_held ? "bound held" : "BOUND BROKEN");
-  return r.bound_held ? kExitOk : kExitBoundBroken;
+}
+
+nlohmann::ordered_json to_json(const Verdict& d) {
+  const ErrorReport& r = d.report;
+  return {{"file", d.file},
+          {"clip", d.clip},
+          {"joints", d.joints},
+          {"frames", d.frames},
+          {"sample_rate_hz", d.sample_rate},
+          {"bound", d.bound},
+          {"max_error_mm", r.max * 1000.0},
+          {"p99_error_mm", r.p99 * 1000.0},
+          {"worst_joint", d.worst_joint},
+          {"worst_time_s", r.worst_time},
+          {"worst_at_midpoint", r.worst_at_midpoint},
+          {"within_bound_percent", r.pct_within},
+          {"joint_samples", r.joint_samples},
+          {"measure_s", d.seconds},
+          {"bound_held", r.bound_held}};
+}
+
+}  // namespace
+
+int cmd_verify(std::span<const std::string> args) {
+  Parser p("verify", "SOURCE FILE... [options]",
+           "Imports SOURCE, the file each FILE was compressed from, and takes its clip --clip NAME, or else the\n"
+           "one with FILE's joint and frame counts (preferring the clip FILE is named after, <stem>_<clip>.animz).\n"
+           "Decodes FILE and measures the error of every joint at every frame and halfway between frames: max,\n"
+           "99th percentile, the share within the bound, and where the worst error is (all in mm). Joints are\n"
+           "matched by name when FILE embeds its skeleton. Exits 0 when the bound held for every FILE, 3 when it\n"
+           "was broken for one, 1 when one could not be checked (that wins over 3), 2 for a wrong command line.");
+  Options o;
+  p.positional("SOURCE FILE...", "the source clip file, then the .animz files", &o.files, 2);
+  o.error.add_to(p);
+  p.text("--clip", "NAME", "the clip of a multi-clip glTF SOURCE (default: the one that fits)", &o.clip_name);
+  p.number("--sample-rate", "HZ", "a rate in Hz", "resample a glTF SOURCE at HZ (default: FILE's rate if needed)",
+           &o.import.sample_rate, Positive);
+  p.number("--bvh-unit", "M", "a length in metres", "metres per BVH unit (default: guessed from the height)",
+           &o.import.bvh_unit, Positive);
+  p.text("--json", "OUT", "write the results as JSON to OUT ('-': stdout, instead of the text)", &o.json);
+  if (auto code = p.parse(args)) return *code;
+  SourceCache sources(o.files[0], o.import);
+
+  bool failed = false, broken = false;
+  nlohmann::ordered_json doc;
+  doc["animz_version"] = version();
+  doc["command"] = "verify";
+  doc["source"] = o.files[0];
+  doc["files"] = nlohmann::ordered_json::array();
+  for (size_t i = 1; i < o.files.size(); ++i) {
+    try {
+      const Verdict d = verify_one(o, sources, o.files[i]);
+      if (o.json != "-") {
+        if (i > 1) std::printf("\n");
+        print_text(d, o.files[0]);
+      }
+      doc["files"].push_back(to_json(d));
+      broken = broken || !d.report.bound_held;
+    } catch (const std::exception& e) {
+      std::fflush(stdout);
+      std::cerr << "animz verify: " << e.what() << "\n";
+      doc["files"].push_back({{"file", o.files[i]}, {"error", e.what()}});
+      failed = true;
+    }
+  }
+  std::fflush(stdout);
+  if (!o.json.empty()) write_output(o.json, doc.dump(2) + "\n");
+  return failed ? kExitFailure : broken ? kExitBoundBroken : kExitOk;
 }
 
 }  // namespace animz::cli

@@ -46,12 +46,15 @@ const Command* find_command(std::string_view name) {
 
 void print_usage(std::ostream& out) {
   out << "usage: animz COMMAND [ARGS...]\n"
-         "       animz COMMAND --help      usage of one command\n\n"
+         "       animz COMMAND --help      usage of one command\n"
+         "       animz --version           the version\n\n"
          "animz compresses skeletal animation clips. Commands:\n";
   size_t width = 0;
   for (const Command& c : kCommands) width = std::max(width, c.name.size());
   for (const Command& c : kCommands)
     out << "  " << c.name << std::string(width - c.name.size() + 3, ' ') << c.summary << "\n";
+  out << "\nExit codes: 0 ok, 1 failure (bad input, failed write), 2 wrong command line, 3 bound broken (verify).\n"
+         "Lengths are in mm everywhere. docs/cli.md has a worked example and the JSON and CSV fields.\n";
 }
 
 }  // namespace
@@ -63,6 +66,10 @@ int main(int argc, char** argv) {
   if (words.empty()) {
     print_usage(std::cerr);
     return kExitUsage;
+  }
+  if (words[0] == "--version" || words[0] == "version") {
+    std::cout << "animz " << version() << "\n";
+    return kExitOk;
   }
   if (words[0] == "-h" || words[0] == "--help" || (words[0] == "help" && words.size() == 1)) {
     print_usage(std::cout);

@@ -92,7 +92,7 @@ class Compressor {
     uint32_t rounds = 0;
     double max_error = 0.0;
     for (;; ++rounds) {
-      parallel_for(uint32_t(todo.size()), settings_.threads, [&](uint32_t i) {
+      parallel_for(uint32_t(todo.size()), settings_, [&](uint32_t i) {
         const uint32_t b = todo[i];
         results_[b] = search_block(ctx_, b, floors_[b]);
         blocks_[b] = write_block(plan_, std::min(kBlockFrames, plan_.frames - b * kBlockFrames), results_[b].tracks,
@@ -270,7 +270,7 @@ class Compressor {
     const uint32_t n = plan_.joints, steps = plan_.frames > 1 ? 2 * plan_.frames - 1 : 1;
     std::vector<std::vector<uint32_t>> bad(plan_.blocks);  // per block: violating (step, joint) pairs
     std::vector<double> block_max(plan_.blocks, 0.0);
-    parallel_for(plan_.blocks, settings_.threads, [&](uint32_t b) {
+    parallel_for(plan_.blocks, settings_, [&](uint32_t b) {
       ClipSampler sampler;
       if (sampler.init(view, {}, clip_.skeleton.rest) != Status::Ok) throw Error(clip_.name + ": internal error: sampler");
       std::vector<Transform> lossy(n), raw(n);

@@ -5,9 +5,13 @@
 #include <atomic>
 #include <cstdint>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
+
+#include <animz/compression/compress.h>
+#include <animz/compression/task_pool.h>
 
 namespace animz {
 
@@ -40,6 +44,15 @@ void parallel_for(uint32_t n, uint32_t threads, Fn&& fn) {
   worker();
   for (std::thread& t : pool) t.join();
   if (error) std::rethrow_exception(error);
+}
+
+// The compressor's loops: on settings.pool when one is given (threads then ignored), else as above.
+template <typename Fn>
+void parallel_for(uint32_t n, const CompressSettings& settings, Fn&& fn) {
+  if (settings.pool)
+    settings.pool->parallel_for(n, std::function<void(uint32_t)>(std::ref(fn)));
+  else
+    parallel_for(n, settings.threads, fn);
 }
 
 }  // namespace animz

@@ -11,6 +11,8 @@
 
 namespace animz {
 
+class TaskPool;
+
 enum class RotationFormat : uint8_t {
   DropLargest,  // the default: the largest component is dropped (2 bits per block say which) and rebuilt
   DropW,        // W is dropped and rebuilt; loses precision for joints turned close to 180 degrees
@@ -25,6 +27,9 @@ struct CompressSettings {
   bool page_aligned = false;   // every block on a 4 KiB page, for memory mapping and streaming
   bool embed_skeleton = true;  // joint names, parents and rest pose, so the file plays and inspects alone
   uint32_t threads = 0;        // 0 = every core; the output is the same bytes whatever the count
+  // Runs the compressor's loops on this pool instead (threads is then ignored): a batch shares one pool, so no
+  // thread is started per clip. Not owned; must outlive the call.
+  TaskPool* pool = nullptr;
 };
 
 struct CompressStats {

@@ -1,5 +1,6 @@
-// animz command line: what compress, info, verify and decompress share: opening .animz files, decoding them
-// back into clips (for export and for error checks), the error-bound options, output names and text tables.
+// animz command line, the shared toolkit of the commands: opening .animz files, decoding them back into clips
+// (for export and for error checks), the error-bound options, writing results to a file or stdout, and text
+// tables. Which files are read and written is naming.h.
 #pragma once
 
 #include <animz/compression/clip.h>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "naming.h"
 
 namespace animz::cli {
 
@@ -37,11 +39,12 @@ Clip decode_clip(const AnimzFile& file, const Skeleton& skeleton);
 // The skeleton of the first clip of SOURCE that has joint_count joints; throws Error naming SOURCE if none.
 Skeleton skeleton_from_source(const std::string& source, uint32_t joint_count);
 
-// --threshold, --shell and --high-accuracy, shared by compress and verify. A threshold or shell left at 0
-// keeps what the importer chose (0.1 mm, 3 cm, an ACL clip's own vertex_distance).
+// --threshold, --shell and --high-accuracy, shared by compress, verify and decompress; both in mm, like every
+// length the tools print. A threshold or shell left at 0 keeps what the importer chose (0.1 mm, 30 mm, an ACL
+// clip's own vertex_distance).
 struct ErrorOptions {
   float threshold_mm = 0.0f;
-  float shell_cm = 0.0f;
+  float shell_mm = 0.0f;
   std::vector<std::string> high_accuracy;
 
   void add_to(Parser& p);
@@ -55,11 +58,8 @@ int usage_error(const std::string& command, const std::string& message);
 // message, prefixed with "path: " unless it already names the path (importer errors do).
 std::string naming(const std::string& path, const std::string& message);
 
-// File name without folder and extension; ".acl.sjson" counts as one extension.
-std::string file_stem(const std::string& path);
-// Only letters, digits, '.', '-' and '_' (others become '_'), never empty or hidden: safe as a file name.
-std::string sanitize(const std::string& name);
-bool ends_with_ci(const std::string& s, const std::string& suffix);
+// Writes text to path through write_file_atomic, or to stdout for "-". Throws Error naming the path.
+void write_output(const std::string& path, const std::string& text);
 
 std::string fixed(double v, int decimals);
 // 1234567 -> "1,234,567".

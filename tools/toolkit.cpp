@@ -1,10 +1,12 @@
-#include "export.h"
+#include "toolkit.h"
 
 #include <animz/compression/compress.h>
 #include <animz/compression/import.h>
 #include <animz/runtime/clip_sampler.h>
 
 #include <algorithm>
+#include <cstring>
+#include <iostream>
 #include <cstdio>
 #include <filesystem>
 #include <ostream>
@@ -70,8 +72,8 @@ Skeleton skeleton_from_source(const std::string& source, uint32_t joint_count) {
 
 void ErrorOptions::add_to(Parser& p) {
   p.number("--threshold", "MM", "a length in mm", "error bound in millimetres (default 0.1)", &threshold_mm, Positive);
-  p.number("--shell", "CM", "a length in cm",
-           "shell distance in cm, high-accuracy joints aside (default 3, or the sjson's vertex_distance)", &shell_cm,
+  p.number("--shell", "MM", "a length in mm",
+           "shell distance in mm, high-accuracy joints aside (default 30, or the sjson's vertex_distance)", &shell_mm,
            Positive);
   p.list("--high-accuracy", "NAMES", "comma-separated joints held to a 1 m shell (props, cameras)", &high_accuracy);
 }
@@ -89,44 +91,28 @@ void ErrorOptions::apply(Clip& clip) const {
     if (threshold_mm > 0.0f) e.threshold = threshold_mm * 0.001f;
     if (high[j])
       e.shell_distance = kHighAccuracyShellDistance;
-    else if (shell_cm > 0.0f)
-      e.shell_distance = shell_cm * 0.01f;
+    else if (shell_mm > 0.0f)
+      e.shell_distance = shell_mm * 0.001f;
   }
 }
 
 int usage_error(const std::string& command, const std::string& message) {
-  std::cerr << "animz " << command << ": " << message << "\n(see 'animz " << command << " --help')\n";
-  return kExitUsage;
+  return Parser(command, "", "").usage_error(message);
 }
 
 std::string naming(const std::string& path, const std::string& message) {
   return message.find(path) != std::string::npos ? message : path + ": " + message;
 }
 
-bool ends_with_ci(const std::string& s, const std::string& suffix) {
-  if (s.size() < suffix.size()) return false;
-  return std::equal(suffix.begin(), suffix.end(), s.end() - std::ptrdiff_t(suffix.size()), [](char a, char b) {
-    auto lower = [](char c) { return c >= 'A' && c <= 'Z' ? char(c - 'A' + 'a') : c; };
-    return lower(a) == lower(b);
-  });
-}
-
-std::string file_stem(const std::string& path) {
-  std::string name = std::filesystem::path(path).filename().string();
-  if (ends_with_ci(name, ".acl.sjson")) return name.substr(0, name.size() - 10);
-  const size_t dot = name.rfind('.');
-  return dot == std::string::npos || dot == 0 ? name : name.substr(0, dot);
-}
-
-std::string sanitize(const std::string& name) {
-  std::string out;
-  for (char c : name) {
-    const bool ok =
-        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '-' || c == '_';
-    out.push_back(ok ? c : '_');
+void write_output(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text << std::flush;
+    if (!std::cout) throw Error("standard output: write failed");
+    return;
   }
-  if (out.empty() || out[0] == '.') out.insert(out.begin(), '_');
-  return out;
+  std::vector<std::byte> bytes(text.size());
+  std::memcpy(bytes.data(), text.data(), text.size());
+  write_file_atomic(path, bytes);
 }
 
 std::string fixed(double v, int decimals) {
