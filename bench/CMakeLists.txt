@@ -7,7 +7,7 @@ get_filename_component(ANIMZ_BENCH_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" 
 # animz_bench(NAME source...): one benchmark executable with the shared harness (bench_common.h).
 function(animz_bench name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE animz::compression animz::runtime animz_warnings)
+  target_link_libraries(${name} PRIVATE animz::compression animz::runtime animz_cli_parser animz_warnings)
   target_compile_definitions(${name} PRIVATE ANIMZ_BENCH_SHARED_DIR="${ANIMZ_BENCH_SHARED_DIR}")
 endfunction()
 

@@ -19,6 +19,8 @@
 #include <thread>
 #include <vector>
 
+#include "cli.h"
+
 #ifndef ANIMZ_BENCH_SHARED_DIR
 #define ANIMZ_BENCH_SHARED_DIR "../shared"
 #endif
@@ -320,33 +322,24 @@ inline void print_machine(const char* what) {
               load_average().c_str());
 }
 
-// Command-line helpers shared by both benchmarks.
+// Options shared by the benchmarks, declared on the command line's one parser (tools/cli.h).
 struct CommonArgs {
   std::string shared_dir = ANIMZ_BENCH_SHARED_DIR;
   std::string filter;
   std::vector<std::string> paths;
   double budget_ms = 250.0;
   float gltf_rate = 30.0f;
-  bool ok = true;
-};
 
-inline bool parse_common(int argc, char** argv, int& i, CommonArgs& a) {
-  const std::string arg = argv[i];
-  auto value = [&](const char* name) -> const char* {
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "%s needs a value\n", name);
-      a.ok = false;
-      return "";
-    }
-    return argv[++i];
-  };
-  if (arg == "--shared") a.shared_dir = value("--shared");
-  else if (arg == "--filter") a.filter = value("--filter");
-  else if (arg == "--budget-ms") a.budget_ms = std::atof(value("--budget-ms"));
-  else if (arg == "--gltf-rate") a.gltf_rate = float(std::atof(value("--gltf-rate")));
-  else if (!arg.empty() && arg[0] != '-') a.paths.push_back(arg);
-  else return false;
-  return true;
-}
+  void add_to(animz::cli::Parser& p, bool budget) {
+    p.positional("CLIP", "clip files (default: every real clip under --shared)", &paths);
+    p.text("--filter", "TEXT", "only clips whose name contains TEXT", &filter);
+    p.text("--shared", "DIR", "the shared folder with data/ and reference/ (default ../shared)", &shared_dir);
+    p.number("--gltf-rate", "HZ", "a rate in Hz", "resampling rate of glTF clips (default 30)", &gltf_rate,
+             animz::cli::Positive);
+    if (budget)
+      p.number("--budget-ms", "MS", "a time in ms", "time spent per figure (default 250)", &budget_ms,
+               animz::cli::Positive);
+  }
+};
 
 }  // namespace animz::bench

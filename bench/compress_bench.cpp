@@ -64,17 +64,12 @@ Run time_compress(const Clip& clip, uint32_t threads, int runs) {
 int main(int argc, char** argv) {
   CommonArgs args;
   int runs = 3;
-  for (int i = 1; i < argc; ++i) {
-    if (parse_common(argc, argv, i, args)) continue;
-    const std::string a = argv[i];
-    if (a == "--runs" && i + 1 < argc) {
-      runs = std::max(1, std::atoi(argv[++i]));
-    } else {
-      std::printf("usage: %s [clip files...] [--filter TEXT] [--runs N] [--gltf-rate HZ] [--shared DIR]\n", argv[0]);
-      return a == "--help" || a == "-h" ? 0 : 2;
-    }
-  }
-  if (!args.ok) return 2;
+  animz::cli::Parser p("animz_bench_compress", "[CLIP...] [options]",
+                       "Compresses each clip on 1 thread and on every core and prints size, error and time.");
+  args.add_to(p, false);
+  p.number("--runs", "N", "a whole number", "runs per figure, the median is printed (default 3)", &runs,
+           animz::cli::Positive);
+  if (auto code = p.parse(argc, argv)) return *code;
   print_machine("animz_bench_compress");
   const uint32_t cores = std::max(1u, std::thread::hardware_concurrency());
   std::printf("median of %d runs per figure; all threads = %u\n\n", runs, cores);

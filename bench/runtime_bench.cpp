@@ -415,23 +415,13 @@ int main(int argc, char** argv) {
   CommonArgs args;
   uint32_t seeks = 2048;
   int repeat = 1;
-  for (int i = 1; i < argc; ++i) {
-    if (parse_common(argc, argv, i, args)) continue;
-    const std::string a = argv[i];
-    if (a == "--seeks" && i + 1 < argc) {
-      seeks = uint32_t(std::max(1, std::atoi(argv[++i])));
-    } else if (a == "--repeat" && i + 1 < argc) {
-      repeat = std::max(1, std::atoi(argv[++i]));
-    } else if (a == "--only" && i + 1 < argc) {
-      g_only = argv[++i];
-    } else {
-      std::printf("usage: %s [clip files...] [--filter TEXT] [--budget-ms N] [--repeat N] [--seeks N]\n"
-                  "       [--only decode,forward,forward60,seek,random,joint,kept] [--gltf-rate HZ] [--shared DIR]\n",
-                  argv[0]);
-      return a == "--help" || a == "-h" ? 0 : 2;
-    }
-  }
-  if (!args.ok) return 2;
+  animz::cli::Parser p("animz_bench_runtime", "[CLIP...] [options]",
+                       "Measures decoding, playback, seeks and single-joint sampling of each clip.");
+  args.add_to(p, true);
+  p.number("--seeks", "N", "a whole number", "random times per pass (default 2048)", &seeks, animz::cli::Positive);
+  p.number("--repeat", "N", "a whole number", "runs of every figure (default 1)", &repeat, animz::cli::Positive);
+  p.text("--only", "LIST", "decode,forward,forward60,seek,random,joint,kept: only these figures", &g_only);
+  if (auto code = p.parse(argc, argv)) return *code;
   print_machine("animz_bench_runtime");
   std::printf("best isa: %s; %.0f ms per figure, %d repeat(s); %u random times per pass\n", isa_name(best_isa()),
               args.budget_ms, repeat, seeks);

@@ -40,6 +40,8 @@
 #include <thread>
 #include <vector>
 
+#include "cli.h"
+
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -412,22 +414,19 @@ void read_cost(const std::string& path) {
 
 int main(int argc, char** argv) {
   Config cfg;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) die(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--seconds") cfg.seconds = std::atof(value().c_str());
-    else if (a == "--max-players") cfg.max_players = uint32_t(std::atoi(value().c_str()));
-    else if (a == "--decode-threads") cfg.decode_threads = uint32_t(std::atoi(value().c_str()));
-    else if (a == "--reads-in-flight") cfg.reads_in_flight = uint32_t(std::atoi(value().c_str()));
-    else if (a == "--seeks") cfg.seeks = uint32_t(std::atoi(value().c_str()));
-    else if (a == "--source") cfg.source = value();
-    else if (a == "--cost-only") cfg.source = "none";
-    else if (a == "--read-cost") cfg.source = "read-cost";
-    else die("unknown option " + a + " (see the comment at the top of bench/streaming_bench.cpp)");
-  }
+  animz::cli::Parser p("animz_bench_streaming", "[options]",
+                       "Measures animz::streaming: game-thread cost, sustained players, seek latency, read cost\n"
+                       "(see the comment at the top of bench/streaming_bench.cpp).");
+  p.number("--seconds", "S", "a number of seconds", "length of each sustained run", &cfg.seconds, animz::cli::Positive);
+  p.number("--max-players", "N", "a whole number", "most players tried", &cfg.max_players, animz::cli::Positive);
+  p.number("--decode-threads", "N", "a whole number", "decode workers", &cfg.decode_threads, animz::cli::Positive);
+  p.number("--reads-in-flight", "N", "a whole number", "reads queued at once", &cfg.reads_in_flight,
+           animz::cli::Positive);
+  p.number("--seeks", "N", "a whole number", "random seeks per latency figure (0: none)", &cfg.seeks);
+  p.text("--source", "mmap|file|both", "which sources to measure", &cfg.source);
+  p.flag("--cost-only", "only the game-thread cost", [&cfg] { cfg.source = "none"; });
+  p.flag("--read-cost", "only the read cost per block", [&cfg] { cfg.source = "read-cost"; });
+  if (auto code = p.parse(argc, argv)) return *code;
   const std::string exe_dir = std::filesystem::absolute(argv[0]).parent_path().string();
   const std::string path = make_clip_file(exe_dir + "/streaming_bench_clip.animz");
   std::printf("clip %s, %u hardware threads\n", path.c_str(), std::thread::hardware_concurrency());

@@ -49,7 +49,7 @@ add_library(animz_viewer STATIC
   src/window.cpp)
 target_include_directories(animz_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(animz_viewer
-  PUBLIC animz::compression animz::runtime animz::streaming glm::glm
+  PUBLIC animz::compression animz::runtime animz::streaming animz_cli_parser glm::glm
   PRIVATE animz_view_imgui PkgConfig::ANIMZ_OSMESA PkgConfig::ANIMZ_STB glfw animz_warnings)
 
 add_executable(animz-view src/main.cpp)

@@ -31,7 +31,7 @@ Parser::Parser(std::string command, std::string synopsis, std::string descriptio
     : command_(std::move(command)), synopsis_(std::move(synopsis)), description_(std::move(description)) {}
 
 std::string Parser::prefix() const {
-  return command_.find('-') != std::string::npos ? command_ : "animz " + command_;
+  return command_.rfind("animz", 0) == 0 ? command_ : "animz " + command_;
 }
 
 void Parser::flag(std::string name, std::string help, bool* out) {
@@ -88,7 +88,7 @@ std::string pad(std::string s, size_t width) {
 
 std::string Parser::usage() const {
   std::ostringstream s;
-  s << "usage: " << (command_.find('-') != std::string::npos ? command_ : "animz " + command_) << ' ' << synopsis_
+  s << "usage: " << prefix() << ' ' << synopsis_
     << "\n\n"
     << description_ << "\n";
   if (positional_) s << "\n  " << pad(positional_->meta, 28) << positional_->help << "\n";

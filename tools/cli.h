@@ -68,12 +68,12 @@ std::vector<std::string> split_list(std::string_view text, char sep = ',');
 
 class Parser {
  public:
-  // command: "import" (or a program name such as "animz-view"); synopsis: what follows it in the usage line;
-  // description: a paragraph.
+  // command: "import", or a program's own name ("animz-view", "animz_bench_runtime": any name starting with
+  // "animz"); synopsis: what follows it in the usage line; description: a paragraph.
   Parser(std::string command, std::string synopsis, std::string description);
 
   const std::string& command() const { return command_; }
-  // The name errors are prefixed with: "animz import", or the program name itself when it has no space.
+  // The name usage and errors begin with: "animz import", or the program's own name.
   std::string prefix() const;
 
   // --name: sets *out to true.

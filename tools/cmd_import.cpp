@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "naming.h"
 
 namespace animz::cli {
 
@@ -54,9 +55,10 @@ void print_table(const std::vector<Row>& rows) {
 
 int cmd_import(std::span<const std::string> args) {
   Parser p("import", "FILE... [--sample-rate HZ] [--bvh-unit M] [--high-accuracy NAMES]",
-           "Imports every clip of each FILE (.gltf, .glb, .bvh, .acl.sjson) and prints a table: joints, frames,\n"
-           "sample rate, duration and raw size (frames x joints x 40 bytes, ACL's convention), then the notes\n"
-           "each importer left (units it guessed, channels it skipped). Exits 1 if any file fails to import.");
+           "Imports every clip of each FILE (.gltf, .glb, .bvh, .acl.sjson; folders and globs as for compress)\n"
+           "and prints a table: joints, frames, sample rate, duration and raw size (frames x joints x 40 bytes,\n"
+           "ACL's convention), then the notes each importer left (units it guessed, channels it skipped). Exits 1\n"
+           "if any file fails to import.");
   std::vector<std::string> files;
   ImportOptions options;
   p.positional("FILE", "clip files to import (one or more)", &files, 1);
@@ -67,6 +69,7 @@ int cmd_import(std::span<const std::string> args) {
   p.list("--high-accuracy", "NAMES", "comma-separated joints held to a 1 m shell (props, cameras)",
          &options.high_accuracy);
   if (auto code = p.parse(args)) return *code;
+  files = expand_inputs(files);
 
   std::vector<Row> rows;
   std::vector<std::string> notes;

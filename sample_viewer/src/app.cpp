@@ -1,5 +1,7 @@
 #include "app.h"
 
+#include "naming.h"
+
 #include "compressed_source.h"
 
 #include <charconv>
@@ -60,6 +62,9 @@ size_t App::clip_from_option(const std::string& name) const {
   size_t index = 0;
   const auto [p, ec] = std::from_chars(name.data(), name.data() + name.size(), index);
   if (ec == std::errc() && p == name.data() + name.size() && index < clips.size()) return index;
+  // A glob (the CLI's rule, tools/naming.h): the first clip it matches.
+  for (size_t c = 0; c < clips.size(); ++c)
+    if (animz::cli::clip_selected(clips[c].name, {name})) return c;
   std::string names;
   for (const Clip& c : clips) names += (names.empty() ? "" : ", ") + c.name;
   throw UsageError("--clip: no clip '" + name + "' (the file has " + names + ")");

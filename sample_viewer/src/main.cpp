@@ -17,14 +17,11 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   using namespace animz::view;
   try {
-    const Options options = parse_options(argc, argv);
-    if (options.help) {
-      std::cout << usage();
-      return 0;
-    }
+    Options options;
+    if (const auto code = parse_options(argc, argv, options)) return *code;
     return options.headless ? run_headless(options) : run_window(options);
   } catch (const UsageError& e) {
-    std::cerr << "animz-view: " << e.what() << "\n" << usage();
+    std::cerr << "animz-view: " << e.what() << "\n(see 'animz-view --help')\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "animz-view: " << e.what() << "\n";

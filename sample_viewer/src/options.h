@@ -35,11 +35,11 @@ struct Options {
   bool ui = false;               // --ui: draw the panel into headless frames too
   std::optional<float> yaw_deg, pitch_deg;  // --view YAW,PITCH (degrees)
   int samples = 4;               // --msaa N
-  bool help = false;
 };
 
-// Throws UsageError naming the bad argument.
-Options parse_options(int argc, char** argv);
-const char* usage();
+// Fills o from the command line (the CLI's parser, tools/cli.h). Returns nullopt to go on, or the exit code to
+// return now: 0 after printing the help, 2 after printing a usage error.
+std::optional<int> parse_options(int argc, char** argv, Options& o);
+std::string usage();
 
 }  // namespace animz::view
