@@ -58,4 +58,5 @@ configure_package_config_file(cmake/animzConfig.cmake.in ${CMAKE_CURRENT_BINARY_
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/animz)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/animzConfigVersion.cmake COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/animzConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/animzConfigVersion.cmake
+  cmake/animzClips.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/animz)

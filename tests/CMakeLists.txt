@@ -67,6 +67,12 @@ add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND}
   -DCONFIG=$<CONFIG> -DCXX_COMPILER=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${ANIMZ_CONSUMER_FLAGS}"
   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+# animz_add_clips (cmake/animzClips.cmake) in a small asset build against the installed package.
+add_test(NAME clips_pipeline COMMAND ${CMAKE_COMMAND}
+  -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/clips_pipeline -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -DCONFIG=$<CONFIG> "-DGENERATOR=${CMAKE_GENERATOR}" -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/clips_pipeline_test.cmake)
+set_tests_properties(clips_pipeline PROPERTIES TIMEOUT 600)
 
 # libFuzzer targets (docs/fuzzing.md): fuzz_clip_view over ClipView::open, every decoder path and ClipSampler;
 # fuzz_streaming over playback from each streaming source. Clang only; the sources are compiled into them with

@@ -16,4 +16,5 @@ file(GLOB ANIMZ_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*
 add_executable(animz main.cpp toolkit.cpp ${ANIMZ_CLI_COMMANDS})
 target_link_libraries(animz PRIVATE animz_cli_parser animz::compression animz::runtime animz::streaming
   nlohmann_json::nlohmann_json animz_warnings)
-install(TARGETS animz RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Exported as animz::animz, for animz_add_clips (cmake/animzClips.cmake).
+install(TARGETS animz EXPORT animzTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

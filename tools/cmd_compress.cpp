@@ -39,7 +39,7 @@ struct Options {
   ImportOptions import;
   CompressSettings settings;
   uint32_t jobs = 0;
-  bool page_aligned = false, no_skeleton = false, quiet = false, verbose = false;
+  bool page_aligned = false, no_skeleton = false, quiet = false, verbose = false, dry_run = false;
 };
 
 // One clip to compress: where it comes from and where it goes.
@@ -141,6 +141,7 @@ Parser make_parser(Options& o) {
   p.text("--json", "FILE", "also write the results as JSON ('-': stdout, instead of the table)", &o.json);
   p.flag("--quiet", "print errors only (no progress, table or summary)", &o.quiet);
   p.flag("--verbose", "also print the importers' notes and each clip as it is written", &o.verbose);
+  p.flag("--dry-run", "print the files that would be written, one per line, and stop (build systems)", &o.dry_run);
   return p;
 }
 
@@ -271,6 +272,11 @@ int cmd_compress(std::span<const std::string> args) {
     return p.usage_error(e.what());
   }
   const std::vector<Job>& jobs = pl.jobs;
+  if (o.dry_run) {
+    for (const std::string& f : pl.failures) std::cerr << "animz compress: " << f << "\n";
+    for (const Job& j : jobs) std::cout << j.output << "\n";
+    return pl.failures.empty() ? kExitOk : kExitFailure;
+  }
   uint64_t total_raw = 0;
   for (const Job& j : jobs) total_raw += pl.imports[j.file].clips[j.clip].raw_bytes();
   for (const std::string& f : pl.failures) std::cerr << "animz compress: " << f << "\n";

@@ -1,0 +1,81 @@
+# cmake -DBUILD_DIR=... -DWORK_DIR=... -DSOURCE_DIR=... -DGENERATOR=... [-DMAKE_PROGRAM=...] [-DCONFIG=...]
+#       -P clips_pipeline_test.cmake
+# animz_add_clips as a game's asset build uses it: installs this build into WORK_DIR/prefix, configures a small
+# project whose library is three clip files, builds it, checks every declared .animz is there and a second build
+# does nothing, then touches one source and checks that only its clips are compressed again.
+foreach(var BUILD_DIR WORK_DIR SOURCE_DIR GENERATOR)
+  if(NOT DEFINED ${var})
+    message(FATAL_ERROR "clips_pipeline_test.cmake: -D${var}=... is required")
+  endif()
+endforeach()
+
+function(run what out)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "clips pipeline test: ${what} failed (${rc}): ${ARGN}\n${stdout}\n${stderr}")
+  endif()
+  set(${out} "${stdout}" PARENT_SCOPE)
+endfunction()
+
+set(prefix ${WORK_DIR}/prefix)
+set(project ${WORK_DIR}/project)
+set(build ${WORK_DIR}/build)
+file(REMOVE_RECURSE ${WORK_DIR})
+set(config_args)
+if(CONFIG)
+  set(config_args --config ${CONFIG})
+endif()
+run("install" ignored ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix} ${config_args})
+file(GLOB_RECURSE config ${prefix}/animzConfig.cmake)
+get_filename_component(animz_dir "${config}" DIRECTORY)
+
+# The library: the procedural walk under three names (one clip each: <stem>.animz).
+file(MAKE_DIRECTORY ${project}/clips)
+foreach(name walk_a walk_b walk_c)
+  configure_file(${SOURCE_DIR}/assets/procedural_walk.bvh ${project}/clips/${name}.bvh COPYONLY)
+endforeach()
+file(WRITE ${project}/CMakeLists.txt [=[
+cmake_minimum_required(VERSION 3.20)
+project(clip_library CXX)
+find_package(animz REQUIRED)
+animz_add_clips(TARGET clips SOURCES clips/walk_a.bvh clips/walk_b.bvh clips/walk_c.bvh
+  OUTPUT_DIR ${CMAKE_BINARY_DIR}/animz THRESHOLD 0.5)
+get_target_property(outputs clips ANIMZ_OUTPUTS)
+file(WRITE ${CMAKE_BINARY_DIR}/outputs.txt "${outputs}")
+]=])
+set(make_args)
+if(MAKE_PROGRAM)
+  set(make_args -DCMAKE_MAKE_PROGRAM=${MAKE_PROGRAM})
+endif()
+run("configure" ignored ${CMAKE_COMMAND} -S ${project} -B ${build} -G ${GENERATOR} ${make_args} -Danimz_DIR=${animz_dir})
+file(READ ${build}/outputs.txt outputs)
+list(LENGTH outputs n)
+if(NOT n EQUAL 3)
+  message(FATAL_ERROR "clips pipeline test: expected 3 declared outputs, got ${n}: ${outputs}")
+endif()
+
+run("first build" first ${CMAKE_COMMAND} --build ${build} ${config_args})
+foreach(name walk_a walk_b walk_c)
+  if(NOT EXISTS ${build}/animz/${name}.animz)
+    message(FATAL_ERROR "clips pipeline test: ${build}/animz/${name}.animz was not written\n${first}")
+  endif()
+  file(READ ${build}/animz/${name}.animz magic LIMIT 4 HEX)
+  if(NOT magic STREQUAL "414e4d5a")  # "ANMZ"
+    message(FATAL_ERROR "clips pipeline test: ${name}.animz is not an animz file")
+  endif()
+endforeach()
+
+run("second build" second ${CMAKE_COMMAND} --build ${build} ${config_args})
+if(second MATCHES "animz compress")
+  message(FATAL_ERROR "clips pipeline test: a build with nothing changed compressed again:\n${second}")
+endif()
+
+file(TOUCH ${project}/clips/walk_b.bvh)
+run("build after touching walk_b.bvh" third ${CMAKE_COMMAND} --build ${build} ${config_args})
+if(NOT third MATCHES "animz compress clips/walk_b.bvh")
+  message(FATAL_ERROR "clips pipeline test: walk_b.bvh changed but was not compressed again:\n${third}")
+endif()
+if(third MATCHES "walk_a" OR third MATCHES "walk_c")
+  message(FATAL_ERROR "clips pipeline test: clips of unchanged sources were compressed again:\n${third}")
+endif()
+message(STATUS "clips pipeline test: 3 sources, 3 declared outputs; after touching one, only its clip was rebuilt")
