@@ -851,11 +851,37 @@ TEST_CASE("import glTF: sparse accessors and slow uniform keys") {
   CHECK(!im.mesh.has_value());
 }
 
+TEST_CASE("import glTF: node animation without a skin (a prop) is a clip of the moved node and its ancestors") {
+  Builder b;
+  const int t = b.floats({0.0f, 0.5f, 1.0f}, "SCALAR", 1);
+  const int r = b.floats({0, 0, 0, 1, 0, 0.70710678f, 0, 0.70710678f, 0, 1, 0, 0}, "VEC4", 4);
+  // A door under a room under a scene root; a lamp nothing animates. No skin anywhere.
+  const std::string body =
+      "\"nodes\":[{\"name\":\"house\",\"children\":[1,3]},{\"name\":\"room\",\"children\":[2],"
+      "\"translation\":[1,0,0]},{\"name\":\"door\"},{\"name\":\"lamp\"}],"
+      "\"animations\":[{\"name\":\"open\",\"samplers\":[{\"input\":" + std::to_string(t) + ",\"output\":" +
+      std::to_string(r) + "}],\"channels\":[{\"sampler\":0,\"target\":{\"node\":2,\"path\":\"rotation\"}}]}]";
+  TempDir dir;
+  const Import im =
+      import_file(dir.write("door.gltf", b.json(body, "data:application/octet-stream;base64," + base64(b.bin))));
+  REQUIRE(im.clips.size() == 1);
+  const Clip& clip = im.clips[0];
+  CHECK(clip.name == "open");
+  CHECK(clip.skeleton.names == std::vector<std::string>{"house", "room", "door"});
+  CHECK(clip.skeleton.parents == std::vector<int32_t>{-1, 0, 1});
+  REQUIRE(clip.frame_count == 3);
+  CHECK(clip.at(2, 2).rotation.y == doctest::Approx(1.0f));
+  CHECK(clip.at(0, 1).translation.x == 1.0f);
+  bool noted = false;
+  for (const std::string& n : im.notes) noted = noted || n.find("node animation") != std::string::npos;
+  CHECK(noted);
+}
+
 TEST_CASE("import glTF: bad input gives a clear error") {
   for (const auto& [file, words] : std::vector<std::pair<std::string, std::vector<const char*>>>{
            {"gltf_garbage.gltf", {"not a valid glTF"}},
            {"gltf_truncated.gltf", {"not a valid glTF"}},
-           {"gltf_no_skin.gltf", {"no skin"}},
+           {"gltf_no_skin.gltf", {"no skin and no animation"}},  // not the message of a file with one
            {"gltf_missing_bin.gltf", {"not a valid glTF", "gltf_missing_bin.bin"}},
            {"gltf_cyclic_nodes.gltf", {"cycle"}},
            {"gltf_bad_joint.gltf", {"joint node 5 does not exist"}},

@@ -352,8 +352,24 @@ class Importer {
 
   void build_skeleton() {
     const size_t n = m_.nodes.size();
-    if (m_.skins.empty()) fail("the file has no skin, so no skeleton to import");
     std::vector<uint8_t> in_skeleton(n, 0);
+    if (m_.skins.empty()) {
+      // Node animation (props, doors, cameras): the skeleton is every node an animation moves, and its
+      // ancestors, so that the clip plays in the file's own hierarchy.
+      size_t moved = 0;
+      for (const tinygltf::Animation& anim : m_.animations)
+        for (const tinygltf::AnimationChannel& ch : anim.channels) {
+          if (ch.target_node < 0 || size_t(ch.target_node) >= n) continue;  // reported with the animation
+          if (ch.target_path != "translation" && ch.target_path != "rotation" && ch.target_path != "scale") continue;
+          moved += !in_skeleton[size_t(ch.target_node)];
+          for (int k = ch.target_node; k >= 0 && !in_skeleton[size_t(k)]; k = parent_[size_t(k)]) in_skeleton[size_t(k)] = 1;
+        }
+      if (moved == 0)
+        fail(m_.animations.empty() ? "the file has no skin and no animation: nothing to import"
+                                   : "the file has no skin and its animations move no node: nothing to import");
+      note("the file has no skin: the skeleton is the " + std::to_string(moved) +
+           " node(s) its animations move and their ancestors (node animation)");
+    }
     for (size_t s = 0; s < m_.skins.size(); ++s) {
       const tinygltf::Skin& skin = m_.skins[s];
       if (skin.joints.empty()) fail("skin " + std::to_string(s) + " has no joints");
