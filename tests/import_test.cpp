@@ -855,10 +855,12 @@ TEST_CASE("import glTF: node animation without a skin (a prop) is a clip of the 
   Builder b;
   const int t = b.floats({0.0f, 0.5f, 1.0f}, "SCALAR", 1);
   const int r = b.floats({0, 0, 0, 1, 0, 0.70710678f, 0, 0.70710678f, 0, 1, 0, 0}, "VEC4", 4);
-  // A door under a room under a scene root; a lamp nothing animates. No skin anywhere.
+  const int pos = b.floats({0, 0, 0, 0, 2, 0, 0.5f, 0, 0}, "VEC3", 3);
+  // A door (with a triangle) under a room under a scene root; a lamp nothing animates. No skin anywhere.
   const std::string body =
       "\"nodes\":[{\"name\":\"house\",\"children\":[1,3]},{\"name\":\"room\",\"children\":[2],"
-      "\"translation\":[1,0,0]},{\"name\":\"door\"},{\"name\":\"lamp\"}],"
+      "\"translation\":[1,0,0]},{\"name\":\"door\",\"mesh\":0},{\"name\":\"lamp\"}],"
+      "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(pos) + "}}]}],"
       "\"animations\":[{\"name\":\"open\",\"samplers\":[{\"input\":" + std::to_string(t) + ",\"output\":" +
       std::to_string(r) + "}],\"channels\":[{\"sampler\":0,\"target\":{\"node\":2,\"path\":\"rotation\"}}]}]";
   TempDir dir;
@@ -875,6 +877,17 @@ TEST_CASE("import glTF: node animation without a skin (a prop) is a clip of the 
   bool noted = false;
   for (const std::string& n : im.notes) noted = noted || n.find("node animation") != std::string::npos;
   CHECK(noted);
+  // The door's mesh moves rigidly with the door: every vertex on joint 2 with weight 1, placed at its rest
+  // position in object space (the room's translation applied), and the inverse bind undoes the door's rest.
+  REQUIRE(im.mesh.has_value());
+  REQUIRE(im.mesh->positions.size() == 3);
+  CHECK(im.mesh->positions[1].x == 1.0f);
+  CHECK(im.mesh->positions[1].y == 2.0f);
+  for (size_t v = 0; v < 3; ++v) {
+    CHECK(im.mesh->joints[v][0] == 2);
+    CHECK(im.mesh->weights[v][0] == 1.0f);
+  }
+  CHECK(im.mesh->inverse_bind[2][12] == -1.0f);  // column-major: the translation column
 }
 
 TEST_CASE("import glTF: bad input gives a clear error") {

@@ -629,7 +629,50 @@ class Importer {
   // (a Y-up root, say): positions become B v and inverse_bind absorbs B^-1, which skins identically and puts
   // the unskinned mesh where the skeleton's rest pose is. Otherwise (Castle Game Engine's exports pose their
   // nodes) positions and inverse_bind stay as the file has them.
+  // A file without a skin (node animation): each mesh moves rigidly with the nearest node of the skeleton at or
+  // above its own node, as one joint of weight 1 whose inverse bind is that joint's rest pose.
+  void load_rigid_meshes() {
+    const size_t joints = skeleton_.joint_count();
+    std::vector<glm::dmat4> world(joints);
+    for (size_t j = 0; j < joints; ++j) {
+      const int32_t p = skeleton_.parents[j];
+      world[j] = (p < 0 ? glm::dmat4(1.0) : world[size_t(p)]) * to_matrix(rest_[j]);
+    }
+    SkinnedMesh mesh;
+    mesh.inverse_bind.resize(joints);
+    for (size_t j = 0; j < joints; ++j) {
+      const glm::dmat4 ibm = glm::inverse(world[j]);
+      for (int c = 0; c < 16; ++c) mesh.inverse_bind[j][size_t(c)] = float(glm::value_ptr(ibm)[c]);
+    }
+    for (size_t i = 0; i < m_.nodes.size(); ++i) {
+      const tinygltf::Node& node = m_.nodes[i];
+      if (node.mesh < 0) continue;
+      if (size_t(node.mesh) >= m_.meshes.size())
+        fail(node_label(int(i)) + ": mesh " + std::to_string(node.mesh) + " does not exist");
+      int k = int(i);
+      while (k >= 0 && joint_of_node_[size_t(k)] < 0) k = parent_[size_t(k)];
+      if (k < 0) {
+        note(node_label(int(i)) + ": its mesh moves with no animated node: not part of the mesh");
+        continue;
+      }
+      // The mesh's rest placement: its node's transforms from the root down.
+      glm::dmat4 placed(1.0);
+      for (int a = int(i); a >= 0; a = parent_[size_t(a)]) placed = to_matrix(node_trs(a)) * placed;
+      const tinygltf::Mesh& m = m_.meshes[size_t(node.mesh)];
+      for (size_t p = 0; p < m.primitives.size(); ++p)
+        add_primitive(m.primitives[p], "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(p), {},
+                      placed, mesh, joint_of_node_[size_t(k)]);
+    }
+    if (mesh.positions.empty()) return;
+    note("the meshes move rigidly with their nodes (no skin)");
+    out_.mesh = std::move(mesh);
+  }
+
   void load_mesh() {
+    if (m_.skins.empty()) {
+      load_rigid_meshes();
+      return;
+    }
     int skin = -1;
     std::vector<int> nodes;
     for (size_t i = 0; i < m_.nodes.size(); ++i) {
@@ -714,8 +757,9 @@ class Importer {
     return d;
   }
 
+  // rigid >= 0: every vertex bound to that skeleton joint with weight 1 (JOINTS_0 and WEIGHTS_0 not read).
   void add_primitive(const tinygltf::Primitive& prim, const std::string& where, const std::vector<int32_t>& remap,
-                     const glm::dmat4& w, SkinnedMesh& mesh) {
+                     const glm::dmat4& w, SkinnedMesh& mesh, int32_t rigid = -1) {
     const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
     if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
       note(where + ": not triangles (mode " + std::to_string(mode) + "): skipped");
@@ -728,8 +772,8 @@ class Importer {
     const int pos = attribute("POSITION"), nrm = attribute("NORMAL");
     const int j0 = attribute("JOINTS_0"), w0 = attribute("WEIGHTS_0");
     const int j1 = attribute("JOINTS_1"), w1 = attribute("WEIGHTS_1");
-    if (pos < 0 || j0 < 0 || w0 < 0) {
-      note(where + ": no POSITION, JOINTS_0 or WEIGHTS_0: skipped");
+    if (pos < 0 || (rigid < 0 && (j0 < 0 || w0 < 0))) {
+      note(where + (rigid < 0 ? ": no POSITION, JOINTS_0 or WEIGHTS_0: skipped" : ": no POSITION: skipped"));
       return;
     }
     std::vector<double> p = g_.read(pos, TINYGLTF_TYPE_VEC3, where + " POSITION");
@@ -747,10 +791,13 @@ class Importer {
     };
     const std::vector<double> normals =
         nrm >= 0 ? per_vertex(nrm, TINYGLTF_TYPE_VEC3, "NORMAL") : std::vector<double>{};
-    std::vector<double> joint_idx = per_vertex(j0, TINYGLTF_TYPE_VEC4, "JOINTS_0");
-    std::vector<double> weight = per_vertex(w0, TINYGLTF_TYPE_VEC4, "WEIGHTS_0");
+    std::vector<double> joint_idx, weight;
+    if (rigid < 0) {
+      joint_idx = per_vertex(j0, TINYGLTF_TYPE_VEC4, "JOINTS_0");
+      weight = per_vertex(w0, TINYGLTF_TYPE_VEC4, "WEIGHTS_0");
+    }
     size_t influences = 4;
-    if (j1 >= 0 && w1 >= 0) {
+    if (rigid < 0 && j1 >= 0 && w1 >= 0) {
       const std::vector<double> ji = per_vertex(j1, TINYGLTF_TYPE_VEC4, "JOINTS_1");
       const std::vector<double> wi = per_vertex(w1, TINYGLTF_TYPE_VEC4, "WEIGHTS_1");
       std::vector<double> jm(count * 8), wm(count * 8);
@@ -770,6 +817,11 @@ class Importer {
     size_t unweighted = 0;
     for (size_t v = 0; v < count; ++v) {
       mesh.positions.push_back({float(p[v * 3]), float(p[v * 3 + 1]), float(p[v * 3 + 2])});
+      if (rigid >= 0) {
+        mesh.joints.push_back({uint16_t(rigid), 0, 0, 0});
+        mesh.weights.push_back({1.0f, 0.0f, 0.0f, 0.0f});
+        continue;
+      }
       // The largest 4 influences, renormalised.
       std::array<std::pair<double, uint16_t>, 8> inf{};
       double sum = 0.0;
