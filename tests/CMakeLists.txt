@@ -36,6 +36,10 @@ target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(cli_test animz)
 animz_test(regression_test regression_test.cpp LIBS animz::streaming)
 target_include_directories(regression_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Golden clips of every released format version (tests/data/README.md), and the tool that wrote their poses.
+animz_test(golden_test golden_test.cpp LIBS animz::runtime)
+add_executable(animz_golden_poses golden/make_golden_poses.cpp)
+target_link_libraries(animz_golden_poses PRIVATE animz::runtime animz_warnings)
 # Writes the fuzz seed corpus (tests/fuzz/corpus/) from the project's own data: see docs/fuzzing.md.
 add_executable(animz_fuzz_seeds fuzz/make_seeds.cpp)
 target_link_libraries(animz_fuzz_seeds PRIVATE animz::compression animz_warnings)

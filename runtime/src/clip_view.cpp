@@ -62,6 +62,7 @@ Status ClipView::open(std::span<const std::byte> bytes, ClipView& out) {
   ClipView v;
   v.bytes_ = p;
   v.size_ = size_t(size);
+  v.version_ = kVersion;
   v.flags_ = load<uint32_t>(p + kFlagsOffset);
   v.joint_count_ = load<uint32_t>(p + kJointCountOffset);
   v.frame_count_ = load<uint32_t>(p + kFrameCountOffset);

@@ -58,6 +58,8 @@ class ClipView {
   // header holds fewer than kHeaderSize bytes. Safe for untrusted input; O(1).
   static Status peek_sizes(std::span<const std::byte> header, uint32_t& metadata_size, uint64_t& file_size);
 
+  // The file's format version (format::kVersion or an older one this runtime reads).
+  uint16_t version() const { return version_; }
   uint32_t joint_count() const { return joint_count_; }
   uint32_t frame_count() const { return frame_count_; }
   uint32_t block_count() const { return block_count_; }
@@ -107,6 +109,7 @@ class ClipView {
  private:
   const std::byte* bytes_ = nullptr;
   size_t size_ = 0;
+  uint16_t version_ = 0;
   uint32_t flags_ = 0, joint_count_ = 0, frame_count_ = 0, block_count_ = 0;
   uint32_t animated_count_ = 0, constant_count_ = 0, metadata_size_ = 0;
   float sample_rate_ = 0.0f;
