@@ -113,7 +113,7 @@ TEST_CASE("read_file refuses folders, FIFOs and devices at once, and reads exact
   CHECK(contains(error_of([&] { read_file(text, 4); }), "5 bytes is more than the 4 bytes limit"));
 }
 
-TEST_CASE("read_animz_file reads the 64-byte header first and then only what it says") {
+TEST_CASE("read_animz_file reads the header first and then only what it says") {
   Scratch s;
   const std::string good = animz_bytes();
   const std::string path = s / "clip.animz";
@@ -122,7 +122,7 @@ TEST_CASE("read_animz_file reads the 64-byte header first and then only what it 
   CHECK(b.size() == good.size());
   CHECK(std::memcmp(b.data(), good.data(), good.size()) == 0);
 
-  // A 6 GB sparse file of zeros: refused after 64 bytes (it used to be read whole, then bad_alloc).
+  // A 6 GB sparse file of zeros: refused after its first 64 bytes (it used to be read whole, then bad_alloc).
   const std::string sparse = s / "sparse.animz";
   {
     const int fd = ::open(sparse.c_str(), O_WRONLY | O_CREAT, 0644);
@@ -152,14 +152,14 @@ TEST_CASE("read_animz_file reads the 64-byte header first and then only what it 
   CHECK(contains(error_of([&] { read_animz_file(cut); }),
                  cut + ": file is truncated (100 of " + std::to_string(good.size()) + " bytes)"));
   spit(cut, good.substr(0, 10));
-  CHECK(contains(error_of([&] { read_animz_file(cut); }), "(10 bytes, shorter than the 64-byte header)"));
+  CHECK(contains(error_of([&] { read_animz_file(cut); }), "(10 bytes, shorter than the header)"));
   spit(cut, "");
-  CHECK(contains(error_of([&] { read_animz_file(cut); }), "(0 bytes, shorter than the 64-byte header)"));
+  CHECK(contains(error_of([&] { read_animz_file(cut); }), "(0 bytes, shorter than the header)"));
 
   // The header's own checks: a file size below the metadata size is corrupt before any more is read.
   std::string bad = good;
-  const uint64_t tiny = 10;
-  std::memcpy(bad.data() + format::kFileSizeOffset, &tiny, 8);
+  const uint32_t tiny = 10;
+  std::memcpy(bad.data() + format::v2::kFileSizeOffset, &tiny, 4);
   spit(cut, bad);
   CHECK(contains(error_of([&] { read_animz_file(cut); }), "corrupt"));
 }
@@ -174,7 +174,7 @@ TEST_CASE("peek_sizes: what the header says, with open()'s checks") {
   ClipView v;
   REQUIRE(ClipView::open(std::span(p, good.size()), v) == Status::Ok);
   CHECK(metadata == v.metadata_size());
-  CHECK(ClipView::peek_sizes(std::span(p, 63), metadata, file) == Status::Truncated);
+  CHECK(ClipView::peek_sizes(std::span(p, format::v2::kHeaderSize - 1), metadata, file) == Status::Truncated);
   std::string bad = good;
   bad[0] = 'X';
   CHECK(ClipView::peek_sizes(std::span(reinterpret_cast<const std::byte*>(bad.data()), 64), metadata, file) ==

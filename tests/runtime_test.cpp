@@ -775,72 +775,117 @@ TEST_CASE("no allocation in decode or sample after init") {
   CHECK(std::isfinite(sink));
 }
 
+namespace {
+
+void put_at(std::vector<std::byte>& b, size_t at, const void* value, size_t size) {
+  std::memcpy(b.data() + at, value, size);
+}
+
+// Recomputes the metadata checksum (wherever the version keeps it), so that only the check under test fails.
+void reseal(std::vector<std::byte>& b, uint32_t metadata) {
+  const uint32_t at = b[4] == std::byte{1} ? uint32_t(format::v1::kMetadataChecksumOffset)
+                                           : uint32_t(format::v2::kMetadataChecksumOffset);
+  const uint32_t sum = metadata_checksum(b.data(), metadata);
+  put_at(b, at, &sum, 4);
+}
+
+Status open_bytes(std::span<const std::byte> bytes) {
+  ClipView v;
+  return ClipView::open(bytes, v);
+}
+
+// A version-2 file with `record` (tag, LEB128 length, body) inserted before the end of the records, every
+// offset after it moved and the checksum resealed.
+std::vector<std::byte> with_record(const std::vector<std::byte>& good, const std::vector<uint8_t>& record) {
+  ClipView v;
+  REQUIRE(ClipView::open(good, v) == Status::Ok);
+  REQUIRE((v.flags() & format::kFlagPageAligned) == 0);
+  const ClipView::SectionSizes sz = v.section_sizes();
+  const uint32_t at = sz.header + sz.records - 1;  // the end tag
+  const uint32_t index = sz.header + sz.records + sz.kinds + sz.constants + sz.clip_ranges;
+  const uint32_t delta = uint32_t(record.size());
+  std::vector<std::byte> b = good;
+  b.insert(b.begin() + at, reinterpret_cast<const std::byte*>(record.data()),
+           reinterpret_cast<const std::byte*>(record.data()) + record.size());
+  auto bump = [&](size_t where) {
+    uint32_t x;
+    std::memcpy(&x, b.data() + where, 4);
+    x += delta;
+    put_at(b, where, &x, 4);
+  };
+  bump(format::v2::kMetadataSizeOffset);
+  bump(format::v2::kFileSizeOffset);
+  for (uint32_t i = 0; i + 1 < v.block_count(); ++i) bump(index + delta + i * 4);
+  reseal(b, v.metadata_size() + delta);
+  return b;
+}
+
+}  // namespace
+
 TEST_CASE("ClipView rejects bad input with the right Status") {
   Decoded d;
   compress_into(d, short_clip(40));
   const std::vector<std::byte>& good = d.bytes;
   const uint32_t metadata = d.view.metadata_size();
-  auto open = [](std::span<const std::byte> bytes) {
-    ClipView v;
-    return ClipView::open(bytes, v);
-  };
-  auto put = [](std::vector<std::byte>& b, uint32_t at, auto value) {
-    std::memcpy(b.data() + at, &value, sizeof value);
-  };
-  // Recomputes the metadata checksum, so that only the check under test can fail.
-  auto reseal = [&](std::vector<std::byte>& b) {
-    put(b, format::kMetadataChecksumOffset, metadata_checksum(b.data(), metadata));
-  };
+  REQUIRE(d.view.version() == format::kVersion);
   auto modified = [&](auto edit, bool seal) {
     std::vector<std::byte> b = good;
     edit(b);
-    if (seal) reseal(b);
-    return open(b);
+    if (seal) reseal(b, metadata);
+    return open_bytes(b);
   };
+  auto corrupt = [&](uint32_t at, auto value) {
+    return modified([&](auto& b) { put_at(b, at, &value, sizeof value); }, true);
+  };
+  using namespace format::v2;
 
-  CHECK(open(good) == Status::Ok);
-  CHECK(open({}) == Status::Truncated);
-  CHECK(open(std::span(good).first(3)) == Status::Truncated);
-  CHECK(open(std::span(good).first(10)) == Status::Truncated);
-  CHECK(open(std::span(good).first(format::kHeaderSize - 1)) == Status::Truncated);
-  CHECK(open(std::span(good).first(metadata - 1)) == Status::Truncated);
-  CHECK(open(std::span(good).first(metadata)) == Status::Ok);  // the metadata alone opens (streaming)
+  CHECK(open_bytes(good) == Status::Ok);
+  CHECK(open_bytes({}) == Status::Truncated);
+  CHECK(open_bytes(std::span(good).first(3)) == Status::Truncated);
+  CHECK(open_bytes(std::span(good).first(10)) == Status::Truncated);
+  CHECK(open_bytes(std::span(good).first(kHeaderSize - 1)) == Status::Truncated);
+  CHECK(open_bytes(std::span(good).first(metadata - 1)) == Status::Truncated);
+  CHECK(open_bytes(std::span(good).first(metadata)) == Status::Ok);  // the metadata alone opens (streaming)
+  uint32_t peeked = 0;
+  uint64_t peeked_file = 0;
+  CHECK(ClipView::peek_sizes(std::span(good).first(format::kPeekBytes), peeked, peeked_file) == Status::Ok);
+  CHECK(peeked == metadata);
+  CHECK(peeked_file == good.size());
+  CHECK(ClipView::peek_sizes(std::span(good).first(kHeaderSize), peeked, peeked_file) == Status::Ok);
+  CHECK(ClipView::peek_sizes(std::span(good).first(kHeaderSize - 1), peeked, peeked_file) == Status::Truncated);
 
   CHECK(modified([](auto& b) { b[0] = std::byte{'X'}; }, true) == Status::BadMagic);
   CHECK(modified([](auto& b) { b[3] = std::byte{'z'}; }, true) == Status::BadMagic);
   std::vector<std::byte> text(100, std::byte{'a'});
-  CHECK(open(text) == Status::BadMagic);
-  CHECK(modified([&](auto& b) { put(b, format::kVersionOffset, uint16_t(2)); }, true) == Status::UnsupportedVersion);
-  CHECK(modified([&](auto& b) { put(b, format::kVersionOffset, uint16_t(0)); }, true) == Status::UnsupportedVersion);
-  CHECK(modified([&](auto& b) { put(b, format::kHeaderSizeOffset, uint16_t(63)); }, true) == Status::Corrupt);
+  CHECK(open_bytes(text) == Status::BadMagic);
+  CHECK(corrupt(kVersionOffset, uint16_t(3)) == Status::UnsupportedVersion);
+  CHECK(corrupt(kVersionOffset, uint16_t(0)) == Status::UnsupportedVersion);
+  CHECK(corrupt(kTrackTypeOffset, uint8_t(1)) == Status::UnsupportedVersion);  // a track type from the future
 
   // Impossible header values, each with a valid checksum.
-  auto corrupt = [&](uint32_t at, auto value) {
-    return modified([&](auto& b) { put(b, at, value); }, true);
-  };
-  CHECK(corrupt(format::kFlagsOffset, d.view.flags() | (1u << 7)) == Status::Corrupt);
-  CHECK(corrupt(format::kJointCountOffset, 0u) == Status::Corrupt);
-  CHECK(corrupt(format::kJointCountOffset, 70000u) == Status::Corrupt);
-  CHECK(corrupt(format::kFrameCountOffset, 0u) == Status::Corrupt);
-  CHECK(corrupt(format::kFrameCountOffset, 60u) == Status::Corrupt);  // 4 blocks, the header says 3
-  CHECK(corrupt(format::kBlockCountOffset, 4u) == Status::Corrupt);
+  CHECK(corrupt(kFlagsOffset, uint16_t(d.view.flags() | (1u << 7))) == Status::Corrupt);
+  CHECK(corrupt(kJointCountOffset, uint16_t(0)) == Status::Corrupt);
+  CHECK(corrupt(kJointCountOffset, uint16_t(d.view.joint_count() + 1)) == Status::Corrupt);
+  CHECK(corrupt(kFrameCountOffset, 0u) == Status::Corrupt);
+  CHECK(corrupt(kFrameCountOffset, 60u) == Status::Corrupt);  // 4 blocks: the index holds 3
+  CHECK(corrupt(kBlockFramesOffset, uint8_t(0)) == Status::Corrupt);
+  CHECK(corrupt(kBlockFramesOffset, uint8_t(format::kMaxBlockFrames + 1)) == Status::Corrupt);
+  CHECK(corrupt(kBlockFramesOffset, uint8_t(8)) == Status::Corrupt);  // 5 blocks: the index holds 3
   for (float rate : {0.0f, -30.0f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()})
-    CHECK(corrupt(format::kSampleRateOffset, rate) == Status::Corrupt);
-  CHECK(corrupt(format::kAnimatedCountOffset, d.view.animated_count() + 1) == Status::Corrupt);
-  CHECK(corrupt(format::kConstantCountOffset, d.view.joint_count() * 3u) == Status::Corrupt);
-  CHECK(corrupt(format::kMetadataSizeOffset, 10u) == Status::Corrupt);
-  CHECK(corrupt(format::kFileSizeOffset, uint64_t(metadata - 1)) == Status::Corrupt);
-  CHECK(corrupt(format::kFileSizeOffset, uint64_t(good.size() + 1)) == Status::Corrupt);
-  CHECK(corrupt(format::kSkeletonOffset, 0u) == Status::Corrupt);
-  CHECK(corrupt(format::kFlagsOffset, d.view.flags() & ~format::kFlagSkeleton) == Status::Corrupt);
+    CHECK(corrupt(kSampleRateOffset, rate) == Status::Corrupt);
+  CHECK(corrupt(kMetadataSizeOffset, 10u) == Status::Corrupt);
+  CHECK(corrupt(kFileSizeOffset, uint32_t(metadata - 1)) == Status::Corrupt);
+  CHECK(corrupt(kFileSizeOffset, uint32_t(d.view.block_range(d.view.block_count() - 1).offset - 1)) == Status::Corrupt);
+  // Without its flag the skeleton is metadata no section accounts for.
+  CHECK(corrupt(kFlagsOffset, uint16_t(d.view.flags() & ~format::kFlagSkeleton)) == Status::Corrupt);
   if (metadata % format::kPageSize != 0)
-    CHECK(corrupt(format::kFlagsOffset, d.view.flags() | format::kFlagPageAligned) == Status::Corrupt);
+    CHECK(corrupt(kFlagsOffset, uint16_t(d.view.flags() | format::kFlagPageAligned)) == Status::Corrupt);
   // A plausible value without a matching checksum: the checksum is the guard.
-  CHECK(modified([&](auto& b) { put(b, format::kSampleRateOffset, 60.0f); }, false) == Status::ChecksumMismatch);
-  CHECK(modified([&](auto& b) { put(b, format::kSampleRateOffset, 60.0f); }, true) == Status::Ok);
+  const float rate60 = 60.0f;
+  CHECK(modified([&](auto& b) { put_at(b, kSampleRateOffset, &rate60, 4); }, false) == Status::ChecksumMismatch);
+  CHECK(modified([&](auto& b) { put_at(b, kSampleRateOffset, &rate60, 4); }, true) == Status::Ok);
   CHECK(modified([&](auto& b) { b[metadata - 1] ^= std::byte{1}; }, false) == Status::ChecksumMismatch);
-  CHECK(modified([&](auto& b) { b[format::kMetadataChecksumOffset] ^= std::byte{1}; }, false) ==
-        Status::ChecksumMismatch);
+  CHECK(modified([&](auto& b) { b[kMetadataChecksumOffset] ^= std::byte{1}; }, false) == Status::ChecksumMismatch);
   // A failed open leaves an empty view.
   std::vector<std::byte> bad = good;
   bad[0] = std::byte{0};
@@ -848,6 +893,127 @@ TEST_CASE("ClipView rejects bad input with the right Status") {
   CHECK(ClipView::open(bad, v) == Status::BadMagic);
   CHECK(v.joint_count() == 0);
   CHECK(v.block_count() == 0);
+}
+
+TEST_CASE("version 2 metadata records: known ones read, unknown ones skipped unless required") {
+  Clip clip = short_clip(40);
+  clip.name = "walk cycle";
+  clip.source = "01_01.bvh";
+  clip.start_time = 12.5;
+  Decoded d;
+  compress_into(d, clip);
+  const ClipView& v = d.view;
+  CHECK(v.clip_name() == "walk cycle");
+  CHECK(v.source_name() == "01_01.bvh");
+  CHECK(v.start_time() == 12.5);
+  CHECK(v.track_type() == format::kTransforms);
+  CHECK_FALSE(v.additive());
+  CHECK(v.block_frames() == 16);
+  const ClipView::SectionSizes sz = v.section_sizes();
+  CHECK(sz.header == format::v2::kHeaderSize);
+  CHECK(sz.records == (2 + 10) + (2 + 9) + (2 + 8) + (2 + 8) + 1);
+
+  // A later writer's optional record: older readers skip it and read the rest the same.
+  const std::vector<std::byte> extra = with_record(d.bytes, {0x21, 3, 'a', 'b', 'c'});
+  ClipView e;
+  REQUIRE(ClipView::open(extra, e) == Status::Ok);
+  CHECK(e.clip_name() == "walk cycle");
+  CHECK(e.section_sizes().records == sz.records + 5);
+  ClipSampler a, b;
+  REQUIRE(a.init(v) == Status::Ok);
+  REQUIRE(b.init(e) == Status::Ok);
+  std::vector<Transform> pa(v.joint_count()), pb(v.joint_count());
+  for (double t : {0.0, 0.3, 1.1}) {
+    REQUIRE(a.sample(t, Looping::Clamp, Rounding::None, pa) == Status::Ok);
+    REQUIRE(b.sample(t, Looping::Clamp, Rounding::None, pb) == Status::Ok);
+    CHECK(std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(Transform)) == 0);
+  }
+  // A record it must understand to play the clip: refused as a version it does not read.
+  CHECK(open_bytes(with_record(d.bytes, {0xa1, 0})) == Status::UnsupportedVersion);
+  // Known records twice, of the wrong size, or running past the metadata.
+  CHECK(open_bytes(with_record(d.bytes, {format::v2::kClipName, 1, 'x'})) == Status::Corrupt);
+  CHECK(open_bytes(with_record(d.bytes, {0x22, 1, 'x', format::v2::kStartTime, 4, 0, 0, 0, 0})) == Status::Corrupt);
+  CHECK(open_bytes(with_record(d.bytes, {0x22, 0xff, 0xff, 0xff, 0xff, 0x0f})) == Status::Corrupt);
+  CHECK(open_bytes(with_record(d.bytes, {0x22, 0x80, 0x80, 0x80, 0x80, 0x80, 0x01})) == Status::Corrupt);
+  // A start time that is not finite.
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<uint8_t> bad_time{0x23, 8};
+  bad_time.resize(10);
+  std::memcpy(bad_time.data() + 2, &inf, 8);
+  bad_time[0] = format::v2::kStartTime;
+  clip.start_time = 0.0;  // so that the inserted record is the only one
+  Decoded plain;
+  compress_into(plain, clip);
+  CHECK(plain.view.start_time() == 0.0);
+  CHECK(open_bytes(with_record(plain.bytes, bad_time)) == Status::Corrupt);
+}
+
+TEST_CASE("additive clips play default sub-tracks as the identity") {
+  Clip clip = short_clip(20);
+  clip.additive = true;
+  // Every sub-track a small offset from the identity, the hips moving: most become default or constant.
+  for (uint32_t f = 0; f < clip.frame_count; ++f)
+    for (uint32_t j = 0; j < clip.joint_count(); ++j) {
+      Transform& t = clip.at(f, j);
+      t = Transform{};
+      if (j == 0) t.translation = {0.01f * float(f), 0.0f, 0.0f};
+    }
+  Decoded d;
+  compress_into(d, clip);
+  REQUIRE(d.view.additive());
+  CHECK(d.view.animated_count() >= 1);
+  // The skeleton's rest pose is far from the identity; an additive clip ignores it.
+  ClipSampler s;
+  std::vector<Transform> rest(d.view.joint_count());
+  for (Transform& t : rest) t.translation = {5.0f, 5.0f, 5.0f};
+  REQUIRE(s.init(d.view, {}, rest) == Status::Ok);
+  std::vector<Transform> pose(d.view.joint_count());
+  REQUIRE(s.sample(10.5 / clip.sample_rate, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  for (uint32_t j = 1; j < pose.size(); ++j) {
+    CHECK(pose[j].translation.x == doctest::Approx(0.0).epsilon(1e-4));
+    CHECK(std::fabs(pose[j].rotation.w) == doctest::Approx(1.0).epsilon(1e-4));
+  }
+  CHECK(pose[0].translation.x == doctest::Approx(0.105).epsilon(1e-3));
+}
+
+TEST_CASE("version 1 files: the header checks still hold") {
+  const std::string path = std::string(ANIMZ_SOURCE_DIR) + "/tests/data/v1/walk_24f_1cm.animz";
+  const std::vector<std::byte> good = read_file(path);
+  ClipView view;
+  REQUIRE(ClipView::open(good, view) == Status::Ok);
+  CHECK(view.version() == 1);
+  CHECK(view.block_frames() == 16);
+  CHECK(view.clip_name().empty());
+  CHECK(view.section_sizes().header == 64);
+  const uint32_t metadata = view.metadata_size();
+  auto corrupt = [&](uint32_t at, auto value) {
+    std::vector<std::byte> b = good;
+    put_at(b, at, &value, sizeof value);
+    reseal(b, metadata);
+    return open_bytes(b);
+  };
+  using namespace format::v1;
+  CHECK(open_bytes(std::span(good).first(kHeaderSize - 1)) == Status::Truncated);
+  CHECK(corrupt(kHeaderSizeOffset, uint16_t(63)) == Status::Corrupt);
+  CHECK(corrupt(kFlagsOffset, view.flags() | (1u << 7)) == Status::Corrupt);
+  CHECK(corrupt(kFlagsOffset, view.flags() | format::kFlagAdditive) == Status::Corrupt);  // not a version-1 flag
+  CHECK(corrupt(kJointCountOffset, 0u) == Status::Corrupt);
+  CHECK(corrupt(kJointCountOffset, 70000u) == Status::Corrupt);
+  CHECK(corrupt(kFrameCountOffset, 0u) == Status::Corrupt);
+  CHECK(corrupt(kFrameCountOffset, 40u) == Status::Corrupt);  // 3 blocks, the header says 2
+  CHECK(corrupt(kBlockCountOffset, 3u) == Status::Corrupt);
+  CHECK(corrupt(kSampleRateOffset, 0.0f) == Status::Corrupt);
+  CHECK(corrupt(kAnimatedCountOffset, view.animated_count() + 1) == Status::Corrupt);
+  CHECK(corrupt(kConstantCountOffset, view.joint_count() * 3u) == Status::Corrupt);
+  CHECK(corrupt(kMetadataSizeOffset, 10u) == Status::Corrupt);
+  CHECK(corrupt(kFileSizeOffset, uint64_t(metadata - 1)) == Status::Corrupt);
+  CHECK(corrupt(kFileSizeOffset, uint64_t(good.size() + 1)) == Status::Corrupt);
+  CHECK(corrupt(kSkeletonOffset, 0u) == Status::Corrupt);
+  CHECK(corrupt(kFlagsOffset, view.flags() & ~format::kFlagSkeleton) == Status::Corrupt);
+  CHECK(corrupt(kSampleRateOffset, 60.0f) == Status::Ok);
+  std::vector<std::byte> unsealed = good;
+  unsealed[kMetadataChecksumOffset] ^= std::byte{1};
+  CHECK(open_bytes(unsealed) == Status::ChecksumMismatch);
 }
 
 TEST_CASE("describe() names every status") {
@@ -877,7 +1043,7 @@ TEST_CASE("bad arguments to the decoder and samplers") {
   CHECK(buf.tracks() == v.animated_count());
   CHECK(buf.groups() == (v.animated_count() + 7) / 8);
   CHECK(buf.bytes() == BlockBuffer::bytes_for(v));
-  CHECK(buf.floats().size() == size_t(buf.groups()) * 32 * 16);
+  CHECK(buf.floats().size() == size_t(buf.groups()) * 32 * v.block_frames());
   CHECK(reinterpret_cast<uintptr_t>(buf.floats().data()) % 64 == 0);
   CHECK(buf.block() == BlockBuffer::kNoBlock);
   CHECK_FALSE(buf.holds(0));

@@ -353,7 +353,7 @@ TEST_CASE("streaming: truncated files are refused at open with both sizes named"
   SUBCASE("shorter than the header") {
     std::vector<std::byte> cut(bytes.begin(), bytes.begin() + 10);
     CHECK(streamer.open_clip(memory_source(std::move(cut)), clip, &e) == Status::Truncated);
-    CHECK(std::string(e.message).find("64-byte header") != std::string::npos);
+    CHECK(std::string(e.message).find("shorter than the header") != std::string::npos);
   }
   SUBCASE("metadata cut") {
     std::vector<std::byte> cut(bytes.begin(), bytes.begin() + 100);

@@ -28,6 +28,7 @@ std::string flag_names(uint32_t flags) {
   add(format::kFlagDropLargest, "drop-largest");
   add(format::kFlagPageAligned, "page-aligned");
   add(format::kFlagSkeleton, "skeleton");
+  add(format::kFlagAdditive, "additive");
   return s.empty() ? "none" : s;
 }
 
@@ -72,7 +73,7 @@ Info gather(const AnimzFile& file) {
   info.mean.assign(size_t(v.joint_count()) * 3, -1.0);
   for (size_t t = 0; t < tracks.size(); ++t)
     info.mean[size_t(tracks[t].joint) * 3 + tracks[t].sub_track] = track_bits[t] / double(v.frame_count());
-  info.version = uint16_t(uint16_t(file.bytes[4]) | uint16_t(uint16_t(file.bytes[5]) << 8));
+  info.version = v.version();
   return info;
 }
 
@@ -85,17 +86,22 @@ nlohmann::ordered_json to_json(const AnimzFile& file, const Info& info) {
   nlohmann::ordered_json j;
   j["path"] = file.path;
   j["format_version"] = info.version;
+  j["clip_name"] = std::string(v.clip_name());
+  j["source"] = std::string(v.source_name());
+  j["start_time_s"] = v.start_time();
+  j["additive"] = v.additive();
   j["joints"] = v.joint_count();
   j["skeleton_embedded"] = v.has_skeleton();
   j["frames"] = v.frame_count();
   j["sample_rate_hz"] = v.sample_rate();
   j["duration_s"] = v.duration();
   j["blocks"] = v.block_count();
-  j["block_frames"] = format::kBlockFrames;
+  j["block_frames"] = v.block_frames();
   std::vector<std::string> flags;
   if (v.flags() & format::kFlagDropLargest) flags.push_back("drop-largest");
   if (v.flags() & format::kFlagPageAligned) flags.push_back("page-aligned");
   if (v.flags() & format::kFlagSkeleton) flags.push_back("skeleton");
+  if (v.flags() & format::kFlagAdditive) flags.push_back("additive");
   j["flags"] = flags;
   j["rotation_format"] = (v.flags() & format::kFlagDropLargest) ? "drop-largest" : "drop-w";
   const uint32_t sub_tracks = v.joint_count() * 3;
@@ -110,7 +116,7 @@ nlohmann::ordered_json to_json(const AnimzFile& file, const Info& info) {
   j["raw_bytes"] = raw;
   j["ratio"] = double(raw) / double(v.file_size());
   const ClipView::SectionSizes sz = v.section_sizes();
-  j["sections"] = {{"header", sz.header},           {"track_kinds", sz.kinds},
+  j["sections"] = {{"header", sz.header},           {"records", sz.records},    {"track_kinds", sz.kinds},
                    {"constants", sz.constants},     {"clip_ranges", sz.clip_ranges},
                    {"block_index", sz.block_index}, {"skeleton", sz.skeleton},
                    {"metadata", v.metadata_size()}, {"blocks", info.blocks_total}};
@@ -146,10 +152,14 @@ void print_text(const AnimzFile& file, const Info& info) {
   const uint32_t defaults = sub_tracks - v.animated_count() - v.constant_count();
   std::printf("%s\n", path.c_str());
   std::printf("  format version   %u\n", unsigned(info.version));
+  if (!v.clip_name().empty()) std::printf("  clip name        %.*s\n", int(v.clip_name().size()), v.clip_name().data());
+  if (!v.source_name().empty())
+    std::printf("  source           %.*s\n", int(v.source_name().size()), v.source_name().data());
+  if (v.start_time() != 0.0) std::printf("  start time       %.6g s\n", v.start_time());
   std::printf("  joints           %u%s\n", v.joint_count(),
               v.has_skeleton() ? " (skeleton embedded)" : " (no skeleton)");
   std::printf("  frames           %u at %g Hz, %.3f s, %u blocks of up to %u frames\n", v.frame_count(),
-              double(v.sample_rate()), double(v.duration()), v.block_count(), format::kBlockFrames);
+              double(v.sample_rate()), double(v.duration()), v.block_count(), v.block_frames());
   std::printf("  flags            %s\n", flag_names(v.flags()).c_str());
   std::printf("  rotation format  %s\n", (v.flags() & format::kFlagDropLargest)
                                              ? "drop the largest component (2 bits per block say which)"
@@ -162,13 +172,14 @@ void print_text(const AnimzFile& file, const Info& info) {
               v.file_size(), raw, raw / double(v.file_size()));
 
   const ClipView::SectionSizes sz = v.section_sizes();
-  const uint64_t listed = uint64_t(sz.header) + sz.kinds + sz.constants + sz.clip_ranges + sz.block_index + sz.skeleton;
+  const uint64_t listed = uint64_t(sz.header) + sz.records + sz.kinds + sz.constants + sz.clip_ranges + sz.block_index + sz.skeleton;
   Table sections({"<section", "bytes", "share"});
   const double total = double(v.file_size());
   auto section = [&](const char* name, uint64_t bytes) {
     sections.add({name, std::to_string(bytes), percent(double(bytes), total)});
   };
   section("header", sz.header);
+  if (v.version() >= 2) section("records", sz.records);
   section("track kinds", sz.kinds);
   section("constants", sz.constants);
   section("clip ranges", sz.clip_ranges);

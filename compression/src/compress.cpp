@@ -119,14 +119,16 @@ class Compressor {
   // (constant), by measuring the error that choice causes over the whole clip, with earlier decisions applied.
   void classify() {
     const uint32_t n = plan_.joints;
-    ctx_.base_local.assign(clip_.skeleton.rest.begin(), clip_.skeleton.rest.end());
+    // An additive clip's dropped sub-tracks play as the identity, any other's as the rest pose.
+    if (clip_.additive) ctx_.base_local.assign(n, Transform{});
+    else ctx_.base_local.assign(clip_.skeleton.rest.begin(), clip_.skeleton.rest.end());
     std::vector<float> candidate(4);
     for (uint32_t j = 0; j < n; ++j)
       for (uint32_t s = 0; s < 3; ++s) {
         TrackPlan& sub = plan_.sub[size_t(j) * 3 + s];
-        // The runtime plays a dropped sub-track as the rest pose itself, so that is the candidate.
+        // The runtime plays a dropped sub-track as the base (rest pose or identity) itself: the candidate.
         float rest[4], value[4];
-        get_sub(clip_.skeleton.rest[j], s, rest);
+        get_sub(ctx_.base_local[j], s, rest);
         if (fits(j, s, rest)) {
           sub.kind = kDefault;
           commit(j, s, rest);

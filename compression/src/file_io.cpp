@@ -103,16 +103,15 @@ std::string read_text_file(const std::string& path) { return read_regular<std::s
 std::vector<std::byte> read_animz_file(const std::string& path) {
   uint64_t size = 0;
   const Fd f(open_regular(path, size));
-  std::byte header[format::kHeaderSize];
-  const size_t head = size_t(std::min<uint64_t>(size, format::kHeaderSize));
+  std::byte header[format::kPeekBytes];
+  const size_t head = size_t(std::min<uint64_t>(size, format::kPeekBytes));
   read_exact(f.fd, path, 0, header, head);
   uint32_t metadata_size = 0;
   uint64_t file_size = 0;
   if (const Status s = ClipView::peek_sizes(std::span(header, head), metadata_size, file_size); s != Status::Ok) {
     if (s == Status::Truncated)
-      throw Error(path + ": " + describe(s) + " (" + std::to_string(size) + " bytes, shorter than the " +
-                  std::to_string(format::kHeaderSize) + "-byte header)");
-    throw Error(path + ": " + describe(s) + (s == Status::BadMagic ? "" : " (in the 64-byte header)"));
+      throw Error(path + ": " + describe(s) + " (" + std::to_string(size) + " bytes, shorter than the header)");
+    throw Error(path + ": " + describe(s) + (s == Status::BadMagic ? "" : " (in the header)"));
   }
   if (size < file_size)
     throw Error(path + ": " + describe(Status::Truncated) + " (" + std::to_string(size) + " of " +

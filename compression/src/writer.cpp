@@ -1,6 +1,7 @@
 #include <animz/runtime/checksum.h>
 #include <animz/runtime/clip_view.h>
 
+#include <algorithm>
 #include <cstring>
 #include <string_view>
 
@@ -30,30 +31,48 @@ void put_bits(std::vector<std::byte>& bytes, size_t base, uint32_t index, uint32
   bytes[base + index / 4] |= std::byte(uint8_t(value << ((index % 4) * 2)));
 }
 
+void put_varint(ByteWriter& w, uint32_t v) {
+  for (; v >= 0x80; v >>= 7) w.put(uint8_t(v | 0x80));
+  w.put(uint8_t(v));
+}
+
+void put_record(ByteWriter& w, uint8_t tag, const void* data, size_t size) {
+  w.put(tag);
+  put_varint(w, uint32_t(size));
+  w.out.insert(w.out.end(), static_cast<const std::byte*>(data), static_cast<const std::byte*>(data) + size);
+}
+
 }  // namespace
 
 std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const CompressSettings& settings,
                                   const std::vector<std::vector<uint8_t>>& blocks) {
   ByteWriter w;
-  w.out.resize(kHeaderSize);
-  uint32_t animated = 0, constant = 0, const_rot = 0;
-  for (const TrackPlan& s : plan.sub) {
-    animated += s.kind == kAnimated;
-    constant += s.kind == kConstant;
-  }
-  const uint32_t sub_tracks = plan.joints * 3;
+  w.out.resize(v2::kHeaderSize);
 
+  // Metadata records: what the clip is and where it came from, then the skeleton it was made for.
+  std::vector<std::string_view> names;
+  for (const std::string& n : clip.skeleton.names) names.push_back(n);
+  const uint64_t hash = skeleton_hash(names, clip.skeleton.parents, clip.skeleton.rest);
+  auto text = [&w](uint8_t tag, const std::string& s) {
+    if (!s.empty()) put_record(w, tag, s.data(), std::min<size_t>(s.size(), 65535));
+  };
+  text(v2::kClipName, clip.name);
+  text(v2::kSourceName, clip.source);
+  if (clip.start_time != 0.0) put_record(w, v2::kStartTime, &clip.start_time, 8);
+  put_record(w, v2::kSkeletonHash, &hash, 8);
+  w.put(uint8_t(v2::kEnd));
+
+  uint32_t const_rot = 0;
+  const uint32_t sub_tracks = plan.joints * 3;
   const size_t kinds = w.out.size();
   w.out.resize(kinds + (sub_tracks * 2 + 7) / 8);
   for (uint32_t i = 0; i < sub_tracks; ++i) put_bits(w.out, kinds, i, plan.sub[i].kind);
-  w.align(4);
 
   for (uint32_t i = 0; i < sub_tracks; ++i) const_rot += plan.sub[i].kind == kConstant && i % 3 == kRotation;
   const size_t drops = w.out.size();
   w.out.resize(drops + (const_rot * 2 + 7) / 8);
   for (uint32_t i = 0, r = 0; i < sub_tracks; ++i)
     if (plan.sub[i].kind == kConstant && i % 3 == kRotation) put_bits(w.out, drops, r++, plan.sub[i].dropped);
-  w.align(4);
 
   for (const TrackPlan& s : plan.sub)
     if (s.kind == kConstant)
@@ -65,15 +84,11 @@ std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const Comp
       w.put(s.range_extent[c]);
     }
   }
-  const size_t index = w.out.size();
-  w.out.resize(index + size_t(plan.blocks) * 8 + 4);
+  // Block index: the starts of blocks 1 .. n-1, then n checksums.
+  const size_t starts = w.out.size(), sums = starts + (size_t(plan.blocks) - 1) * 4;
+  w.out.resize(sums + size_t(plan.blocks) * 4);
 
-  uint32_t skeleton = 0;
-  std::vector<std::string_view> names;
-  for (const std::string& n : clip.skeleton.names) names.push_back(n);
   if (settings.embed_skeleton) {
-    w.align(4);
-    skeleton = uint32_t(w.out.size());
     for (int32_t p : clip.skeleton.parents) w.put(p);
     for (const Transform& t : clip.skeleton.rest) w.put(t);
     for (const std::string& n : clip.skeleton.names) {
@@ -83,36 +98,32 @@ std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const Comp
                    reinterpret_cast<const std::byte*>(n.data()) + len);
     }
   }
-  const size_t block_align = settings.page_aligned ? kPageSize : 4;
+  const size_t block_align = settings.page_aligned ? kPageSize : 1;
   w.align(block_align);
   const uint32_t metadata_size = uint32_t(w.out.size());
 
   for (uint32_t b = 0; b < plan.blocks; ++b) {
-    w.set(index + b * 4, uint32_t(w.out.size()));
+    if (b > 0) w.set(starts + (b - 1) * 4, uint32_t(w.out.size()));
     const size_t start = w.out.size();
     w.out.insert(w.out.end(), reinterpret_cast<const std::byte*>(blocks[b].data()),
                  reinterpret_cast<const std::byte*>(blocks[b].data()) + blocks[b].size());
     if (b + 1 < plan.blocks) w.align(block_align);
-    w.set(index + (plan.blocks + 1) * 4 + b * 4, checksum(w.out.data() + start, w.out.size() - start));
+    w.set(sums + b * 4, checksum(w.out.data() + start, w.out.size() - start));
   }
-  w.set(index + plan.blocks * 4, uint32_t(w.out.size()));
   if (w.out.size() > 0xffffffffu) throw Error(clip.name + ": the compressed clip exceeds 4 GiB");
 
-  std::memcpy(w.out.data() + kMagicOffset, kMagic, 4);
-  w.set(kVersionOffset, kVersion);
-  w.set(kHeaderSizeOffset, uint16_t(kHeaderSize));
-  w.set(kFlagsOffset, plan.flags | (settings.embed_skeleton ? kFlagSkeleton : 0u));
-  w.set(kJointCountOffset, plan.joints);
-  w.set(kFrameCountOffset, plan.frames);
-  w.set(kSampleRateOffset, clip.sample_rate);
-  w.set(kBlockCountOffset, plan.blocks);
-  w.set(kAnimatedCountOffset, animated);
-  w.set(kConstantCountOffset, constant);
-  w.set(kMetadataSizeOffset, metadata_size);
-  w.set(kFileSizeOffset, uint64_t(w.out.size()));
-  w.set(kSkeletonHashOffset, skeleton_hash(names, clip.skeleton.parents, clip.skeleton.rest));
-  w.set(kSkeletonOffset, skeleton);
-  w.set(kMetadataChecksumOffset, metadata_checksum(w.out.data(), metadata_size));
+  std::memcpy(w.out.data() + v2::kMagicOffset, kMagic, 4);
+  w.set(v2::kVersionOffset, kVersion);
+  const uint32_t flags = plan.flags | (settings.embed_skeleton ? kFlagSkeleton : 0u) | (clip.additive ? kFlagAdditive : 0u);
+  w.set(v2::kFlagsOffset, uint16_t(flags));
+  w.set(v2::kTrackTypeOffset, uint8_t(kTransforms));
+  w.set(v2::kBlockFramesOffset, uint8_t(kBlockFrames));
+  w.set(v2::kJointCountOffset, uint16_t(plan.joints));
+  w.set(v2::kFrameCountOffset, plan.frames);
+  w.set(v2::kSampleRateOffset, clip.sample_rate);
+  w.set(v2::kMetadataSizeOffset, metadata_size);
+  w.set(v2::kFileSizeOffset, uint32_t(w.out.size()));
+  w.set(v2::kMetadataChecksumOffset, metadata_checksum(w.out.data(), metadata_size));
   return std::move(w.out);
 }
 

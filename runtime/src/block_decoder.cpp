@@ -49,18 +49,19 @@ void BlockBuffer::reserve(const ClipView& clip) {
   lanes::Layout l;
   if (lanes::layout(clip, l) != Status::Ok) l = {};
   groups_ = l.groups;
+  frames_ = clip.block_frames();
   lane_of_track_ = std::move(l.lane_of_track);
-  data_.assign(lanes::buffer_floats(groups_) + 16, 0.0f);  // 16 more for the 64-byte alignment
+  data_.assign(lanes::buffer_floats(groups_, frames_) + 16, 0.0f);  // 16 more for the 64-byte alignment
   clear();
 }
 
 size_t BlockBuffer::bytes_for(const ClipView& clip) {
   const uint32_t groups = (clip.animated_count() + lanes::kWidth - 1) / lanes::kWidth;
-  return (lanes::buffer_floats(groups) + 16) * sizeof(float) + size_t(clip.animated_count()) * sizeof(uint32_t);
+  return (lanes::buffer_floats(groups, clip.block_frames()) + 16) * sizeof(float) + size_t(clip.animated_count()) * sizeof(uint32_t);
 }
 
 float BlockBuffer::value(uint32_t track, uint32_t c, uint32_t f) const {
-  if (track >= lane_of_track_.size() || c > 3 || f >= kBlockFrames) return 0.0f;
+  if (track >= lane_of_track_.size() || c > 3 || f >= frames_) return 0.0f;
   return rows()[lanes::at(groups_, lane_of_track_[track], c, f)];
 }
 
@@ -196,7 +197,8 @@ Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint
   if (Status s = parse(b, bytes); s != Status::Ok) return s;
   const uint32_t frames = clip_->block_frames(b);
   if (count == 0 || frame >= frames || count > frames - frame) return Status::BadArgument;
-  if (out.groups_ != groups_ || out.tracks() != tracks_.size()) return Status::BadArgument;
+  if (out.groups_ != groups_ || out.tracks() != tracks_.size() || out.frames_ != clip_->block_frames())
+    return Status::BadArgument;
   if (groups_ > 0) {
     const kernels::LaneBlock blk = lane_block();
     kernels::kernels(isa_).decode({reinterpret_cast<const uint8_t*>(bytes.data()), uint32_t(bytes.size())}, blk,
@@ -204,7 +206,7 @@ Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint
   }
   if (out.block_ != b || count == frames) out.valid_ = 0;
   out.block_ = b;
-  out.valid_ |= ((1u << count) - 1u) << frame;
+  out.valid_ |= BlockBuffer::frame_mask(frame, count);
   return Status::Ok;
 }
 

@@ -31,12 +31,17 @@ uint32_t checksum(const void* data, size_t size) {
 }
 
 uint32_t metadata_checksum(const void* metadata, size_t metadata_size) {
-  unsigned char head[format::kHeaderSize];
-  std::memcpy(head, metadata, format::kHeaderSize);
-  std::memset(head + format::kMetadataChecksumOffset, 0, 4);
-  const uint32_t a = checksum(head, sizeof head);
-  const uint32_t b = checksum(static_cast<const unsigned char*>(metadata) + format::kHeaderSize,
-                              metadata_size - format::kHeaderSize);
+  // The header (its size and the checksum's place depend on the version) with the checksum read as zero.
+  const auto* m = static_cast<const unsigned char*>(metadata);
+  const bool v1 = metadata_size >= format::v1::kHeaderSize && m[4] == 1 && m[5] == 0;
+  const size_t header = v1 ? format::v1::kHeaderSize : format::v2::kHeaderSize;
+  const size_t field = v1 ? size_t(format::v1::kMetadataChecksumOffset) : size_t(format::v2::kMetadataChecksumOffset);
+  if (metadata_size < header) return 0;
+  unsigned char head[format::v1::kHeaderSize];
+  std::memcpy(head, m, header);
+  std::memset(head + field, 0, 4);
+  const uint32_t a = checksum(head, header);
+  const uint32_t b = checksum(m + header, metadata_size - header);
   return a ^ (b * 0x9e3779b1u);
 }
 

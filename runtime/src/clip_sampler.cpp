@@ -13,7 +13,7 @@ Status ClipSampler::init(const ClipView& clip, const DecoderOptions& options, st
 Status ClipSampler::load(uint32_t frame, const BlockBuffer*& out) {
   for (uint32_t i = 0; i < 2; ++i) {
     const BlockBuffer& b = buffers_[i];
-    if (b.holds(frame) && b.valid_frames() == (1u << clip().block_frames(b.block())) - 1u) {
+    if (b.holds(frame) && b.valid_frames() == BlockBuffer::frame_mask(0, clip().block_frames(b.block()))) {
       victim_ = i ^ 1u;  // never evict the block just used: a pose may need it and the next one together
       out = &b;
       return Status::Ok;
@@ -21,7 +21,7 @@ Status ClipSampler::load(uint32_t frame, const BlockBuffer*& out) {
   }
   BlockBuffer& b = buffers_[victim_];
   victim_ ^= 1u;
-  const uint32_t block = frame / format::kBlockFrames;
+  const uint32_t block = clip().block_of(frame);
   if (Status s = decoder_.decode_block(block, b); s != Status::Ok) {
     b.clear();
     return s;
@@ -55,11 +55,11 @@ Status ClipSampler::sample_joint(double t, Looping looping, uint32_t joint, Tran
 
 Status ClipSampler::seek(double t, Looping looping, Rounding rounding, std::span<Transform> out) {
   const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping, rounding);
-  const uint32_t ba = p.frame_a / format::kBlockFrames, bb = p.frame_b / format::kBlockFrames;
+  const uint32_t ba = clip().block_of(p.frame_a), bb = clip().block_of(p.frame_b);
   if (ba == bb && p.frame_b >= p.frame_a) return sampler_.sample_block(decoder_, ba, clip().block_bytes(ba), p, out);
   // The two frames lie in neighbouring blocks (or, wrapping, the last and the first): one frame of each.
   Status s;
-  const uint32_t fa = p.frame_a - ba * format::kBlockFrames, fb = p.frame_b - bb * format::kBlockFrames;
+  const uint32_t fa = p.frame_a - clip().block_first_frame(ba), fb = p.frame_b - clip().block_first_frame(bb);
   buffers_[0].clear();
   buffers_[1].clear();
   if ((s = decoder_.decode_frames(ba, clip().block_bytes(ba), fa, 1, buffers_[0])) != Status::Ok) return s;
@@ -69,7 +69,7 @@ Status ClipSampler::seek(double t, Looping looping, Rounding rounding, std::span
 
 Status ClipSampler::seek_joint(double t, Looping looping, uint32_t joint, Transform& out) {
   const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping);
-  const uint32_t ba = p.frame_a / format::kBlockFrames, bb = p.frame_b / format::kBlockFrames;
+  const uint32_t ba = clip().block_of(p.frame_a), bb = clip().block_of(p.frame_b);
   if (ba == bb && p.frame_b >= p.frame_a)
     return sampler_.sample_block_joint(decoder_, ba, clip().block_bytes(ba), p, joint, out);
   return sample_joint(t, looping, joint, out);

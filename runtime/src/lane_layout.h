@@ -29,8 +29,8 @@ struct Layout {
 // The layout of a clip. Allocates O(animated sub-tracks).
 Status layout(const ClipView& clip, Layout& out);
 
-// Floats of block buffer memory for a clip with `groups` lane groups: 16 frames of rows.
-inline size_t buffer_floats(uint32_t groups) { return size_t(groups) * kRowFloats * format::kBlockFrames; }
+// Floats of block buffer memory for a clip with `groups` lane groups and blocks of `frames` frames.
+inline size_t buffer_floats(uint32_t groups, uint32_t frames) { return size_t(groups) * kRowFloats * frames; }
 
 // Index of lane `lane`'s component c at frame f (relative to the block).
 inline size_t at(uint32_t groups, uint32_t lane, uint32_t c, uint32_t f) {

@@ -50,7 +50,9 @@ Status Sampler::init(const ClipView& clip, std::span<const Transform> rest_pose,
   bool needs_rest = false;
   for (uint32_t j = 0; j < n; ++j)
     for (uint32_t s = 0; s < 3; ++s) needs_rest |= clip.kind(j, s) == kDefault;
-  if (!rest_pose.empty())
+  if (clip.additive())
+    ;  // default sub-tracks of an additive clip are the identity, which base_ already holds
+  else if (!rest_pose.empty())
     std::copy(rest_pose.begin(), rest_pose.end(), base_.begin());
   else if (clip.has_skeleton())
     for (uint32_t j = 0; j < n; ++j) base_[j] = clip.rest(j);
@@ -62,6 +64,7 @@ Status Sampler::init(const ClipView& clip, std::span<const Transform> rest_pose,
   lanes_ = l.lanes;
   rotations_ = l.rotations;
   groups_ = l.groups;
+  block_frames_ = clip.block_frames();
   offsets_.assign(l.lanes, 0);
   joint_lanes_.assign(size_t(n) * 3, lanes::kNoTrack);
   constexpr uint32_t kSubOffset[3] = {offsetof(Transform, rotation), offsetof(Transform, translation),
@@ -76,7 +79,7 @@ Status Sampler::init(const ClipView& clip, std::span<const Transform> rest_pose,
 
 bool Sampler::ready(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b) const {
   return a.groups() == groups_ && b.groups() == groups_ && a.tracks() == lanes_ && b.tracks() == lanes_ &&
-         a.holds(p.frame_a) && b.holds(p.frame_b);
+         a.block_frames() == block_frames_ && b.block_frames() == block_frames_ && a.holds(p.frame_a) && b.holds(p.frame_b);
 }
 
 Status Sampler::sample(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b, std::span<Transform> out) const {

@@ -9,7 +9,6 @@
 namespace animz::streaming {
 
 using namespace detail;
-using format::kBlockFrames;
 
 Player::~Player() {
   if (streamer_) streamer_->destroy_player(*this);
@@ -55,8 +54,8 @@ void Player::plan(const SamplePoint& p, int64_t now) {
   const ClipView& v = clip_->view();
   const uint32_t frames = v.frame_count();
   const float rate = v.sample_rate();
-  add_window(p.frame_a / kBlockFrames, now);
-  add_window(p.frame_b / kBlockFrames, now);
+  add_window(clip_->view().block_of(p.frame_a), now);
+  add_window(clip_->view().block_of(p.frame_b), now);
   const double pace = std::fabs(double(speed_)) * double(rate);  // frames per second
   const double dir = speed_ < 0.0f ? -1.0 : 1.0;
   const double step = pace * dt_estimate_;  // frames between two updates
@@ -65,16 +64,16 @@ void Player::plan(const SamplePoint& p, int64_t now) {
   for (uint32_t k = 0; window_count_ < ring_count_ && k < 4 * ring_count_; ++k) {
     const SamplePoint q = locate(frames, rate, u / double(rate), looping_, Rounding::None);
     const double pos = double(q.frame_a) + double(q.alpha);
-    const uint32_t block = q.frame_a / kBlockFrames;
-    const double edge = dir > 0.0 ? std::min(double((block + 1) * kBlockFrames), double(frames)) - pos
-                                  : pos - double(block * kBlockFrames);
+    const uint32_t block = clip_->view().block_of(q.frame_a);
+    const double edge = dir > 0.0 ? std::min(double((block + 1) * v.block_frames()), double(frames)) - pos
+                                  : pos - double(v.block_first_frame(block));
     u += dir * std::max(step, edge + 1e-3);  // at least into the next block
     if (looping_ == Looping::Clamp && (u < 0.0 || u > double(frames - 1))) break;  // the end block is in already
     const SamplePoint r = locate(frames, rate, u / double(rate), looping_, rounding_);
     const int64_t due = pace > 0.0 ? now + int64_t(std::min((u - u0) * dir / pace, 3600.0) * 1e9)
                                    : now + int64_t(k + 1) * 1000000000;  // paused: in order, not urgent
-    add_window(r.frame_a / kBlockFrames, due);
-    add_window(r.frame_b / kBlockFrames, due);
+    add_window(clip_->view().block_of(r.frame_a), due);
+    add_window(clip_->view().block_of(r.frame_b), due);
   }
 }
 
@@ -112,10 +111,10 @@ void Player::emit(EventKind kind, Status status, uint32_t block, const char* mes
 void Player::refresh(bool force) {
   const ClipView& v = clip_->view();
   const SamplePoint p = locate(v.frame_count(), v.sample_rate(), time_, looping_, rounding_);
-  const uint32_t ba = p.frame_a / kBlockFrames, bb = p.frame_b / kBlockFrames;
+  const uint32_t ba = clip_->view().block_of(p.frame_a), bb = clip_->view().block_of(p.frame_b);
   // Fast path: same blocks, same speed, all resident (beyond 16 frames per update the window also depends on dt).
   if (!force && settled_ && ba == settled_a_ && bb == settled_b_ && speed_ == settled_speed_ &&
-      std::fabs(double(speed_)) * double(v.sample_rate()) * dt_estimate_ <= double(kBlockFrames))
+      std::fabs(double(speed_)) * double(v.sample_rate()) * dt_estimate_ <= double(clip_->view().block_frames()))
     return;
   const int64_t now = now_ns();
   // Collect what the streamer finished: report each failure once.
@@ -215,7 +214,7 @@ const BlockBuffer* Player::find(uint32_t block, int32_t* failed) const {
 bool Player::ready() const {
   const ClipView& v = clip_->view();
   const SamplePoint p = locate(v.frame_count(), v.sample_rate(), time_, looping_, rounding_);
-  return find(p.frame_a / kBlockFrames, nullptr) && find(p.frame_b / kBlockFrames, nullptr);
+  return find(clip_->view().block_of(p.frame_a), nullptr) && find(clip_->view().block_of(p.frame_b), nullptr);
 }
 
 Status Player::sample(std::span<Transform> out) {
@@ -225,7 +224,7 @@ Status Player::sample(std::span<Transform> out) {
   // Exactly ClipSampler::sample: the same locate() and Sampler over buffers decoded by the same decoder.
   const SamplePoint p = locate(v.frame_count(), v.sample_rate(), time_, looping_, rounding_);
   int32_t failed = -1;
-  const uint32_t ba = p.frame_a / kBlockFrames, bb = p.frame_b / kBlockFrames;
+  const uint32_t ba = clip_->view().block_of(p.frame_a), bb = clip_->view().block_of(p.frame_b);
   const BlockBuffer* a = find(ba, &failed);
   const BlockBuffer* b = a && bb == ba ? a : find(bb, &failed);
   if (a && b && sampler_->sample(p, *a, *b, out) == Status::Ok) {

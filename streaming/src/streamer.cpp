@@ -91,15 +91,17 @@ Status Streamer::open_clip(std::unique_ptr<Source> source, StreamClip*& out, Str
   const char* name = source->name();
   uint64_t size = 0;
   if (Status s = source->size(size, e); s != Status::Ok) return s;
-  if (size < format::kHeaderSize)
-    return e.set(Status::Truncated, "%s: %llu bytes, shorter than the %u-byte header", name, (unsigned long long)size,
-                 format::kHeaderSize);
-  std::byte header[format::kHeaderSize];
-  if (Status s = source->read(0, header, e); s != Status::Ok) return s;
+  // The first bytes hold the sizes, wherever the file's version keeps them.
+  std::byte header[format::kPeekBytes];
+  const size_t head = size_t(std::min<uint64_t>(size, sizeof header));
+  if (Status s = source->read(0, std::span(header, head), e); s != Status::Ok) return s;
   uint32_t metadata_size = 0;
   uint64_t file_size = 0;
-  if (Status s = ClipView::peek_sizes(header, metadata_size, file_size); s != Status::Ok)
-    return e.set(s, "%s: %s (in the 64-byte header)", name, describe(s));
+  if (Status s = ClipView::peek_sizes(std::span(header, head), metadata_size, file_size); s != Status::Ok) {
+    if (s == Status::Truncated)
+      return e.set(s, "%s: %llu bytes, shorter than the header", name, (unsigned long long)size);
+    return e.set(s, "%s: %s (in the header)", name, describe(s));
+  }
   if (size > file_size)  // what the tools report too: bytes nobody wrote are not ignored silently
     return e.set(Status::Corrupt, "%s: %llu bytes after the end of the clip (the header says %llu bytes, the file has %llu)",
                  name, (unsigned long long)(size - file_size), (unsigned long long)file_size, (unsigned long long)size);

@@ -15,12 +15,15 @@
 #include <animz/runtime/checksum.h>
 #include <animz/runtime/clip_sampler.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
 #include <limits>
 #include <span>
 #include <vector>
+
+#include "reseal.h"
 
 namespace animz::fuzz {
 
@@ -196,13 +199,8 @@ inline Outcome run_view(std::span<const std::byte> bytes) {
 // The outcome of the resealed run is returned unless the first run broke a promise.
 inline Outcome run(std::span<const std::byte> bytes) {
   const Outcome raw = detail::run_view(bytes);
-  if (raw.violation || raw.open == Status::Ok || bytes.size() < format::kHeaderSize) return raw;
-  uint32_t metadata;
-  std::memcpy(&metadata, bytes.data() + format::kMetadataSizeOffset, 4);
-  if (metadata < format::kHeaderSize || metadata > bytes.size()) return raw;
-  std::vector<std::byte> sealed(bytes.begin(), bytes.end());
-  const uint32_t sum = metadata_checksum(sealed.data(), metadata);
-  std::memcpy(sealed.data() + format::kMetadataChecksumOffset, &sum, 4);
+  std::vector<std::byte> sealed;
+  if (raw.violation || raw.open == Status::Ok || !reseal(bytes, sealed)) return raw;
   return detail::run_view(sealed);
 }
 

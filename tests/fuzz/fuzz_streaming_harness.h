@@ -31,6 +31,8 @@
 #include <thread>
 #include <vector>
 
+#include "reseal.h"
+
 namespace animz::fuzz {
 
 struct StreamOutcome {
@@ -196,14 +198,8 @@ inline StreamOutcome run_streaming_once(std::span<const std::byte> bytes, const 
 // recomputed. scratch: a file path this process may write (the mmap and pread sources read it).
 inline StreamOutcome run_streaming(std::span<const std::byte> bytes, const std::string& scratch) {
   ClipView view;
-  if (ClipView::open(bytes, view) == Status::Ok || bytes.size() < format::kHeaderSize)
-    return detail::run_streaming_once(bytes, scratch);
-  uint32_t metadata;
-  std::memcpy(&metadata, bytes.data() + format::kMetadataSizeOffset, 4);
-  if (metadata < format::kHeaderSize || metadata > bytes.size()) return detail::run_streaming_once(bytes, scratch);
-  std::vector<std::byte> sealed(bytes.begin(), bytes.end());
-  const uint32_t sum = metadata_checksum(sealed.data(), metadata);
-  std::memcpy(sealed.data() + format::kMetadataChecksumOffset, &sum, 4);
+  std::vector<std::byte> sealed;
+  if (ClipView::open(bytes, view) == Status::Ok || !reseal(bytes, sealed)) return detail::run_streaming_once(bytes, scratch);
   return detail::run_streaming_once(sealed, scratch);
 }
 

@@ -39,6 +39,9 @@ inline constexpr float kHighAccuracyShellDistance = 1.0f;  // metres: joints tha
 // A clip sampled uniformly: frame_count frames at sample_rate Hz (duration (frame_count - 1) / sample_rate).
 struct Clip {
   std::string name;
+  std::string source;      // the file the clip was imported from (a file name, as the importer was given it)
+  double start_time = 0.0;  // seconds: where frame 0 lies on the source's timeline
+  bool additive = false;   // an additive clip: sub-tracks equal to the identity are dropped (not the rest pose)
   Skeleton skeleton;
   float sample_rate = 30.0f;
   uint32_t frame_count = 0;

@@ -21,8 +21,8 @@ class BlockBuffer {
  public:
   static constexpr uint32_t kNoBlock = 0xffffffffu;
 
-  // Sizes the buffer for a clip: 512 bytes per group of 8 animated sub-tracks, plus a lane table. The only
-  // allocation; do it at setup.
+  // Sizes the buffer for a clip: 32 bytes per frame of a block (ClipView::block_frames(), 16 by default) per
+  // group of 8 animated sub-tracks, plus a lane table. The only allocation; do it at setup.
   void reserve(const ClipView& clip);
   // Bytes reserve() allocates for a clip.
   static size_t bytes_for(const ClipView& clip);
@@ -30,11 +30,17 @@ class BlockBuffer {
   void clear() { block_ = kNoBlock; valid_ = 0; }
 
   uint32_t block() const { return block_; }
-  uint32_t first_frame() const { return block_ * format::kBlockFrames; }
+  uint32_t first_frame() const { return block_ * frames_; }
+  // Frames per block of the clip the buffer was reserved for.
+  uint32_t block_frames() const { return frames_; }
   // Bit f is set when frame f of the block has been decoded.
   uint32_t valid_frames() const { return valid_; }
+  // The valid_frames() mask of frames [first, first + count) of a block (count <= 32).
+  static constexpr uint32_t frame_mask(uint32_t first, uint32_t count) {
+    return (count >= 32 ? ~0u : (1u << count) - 1u) << first;
+  }
   bool holds(uint32_t clip_frame) const {
-    return block_ != kNoBlock && clip_frame >= first_frame() && clip_frame - first_frame() < 16 &&
+    return block_ != kNoBlock && clip_frame >= first_frame() && clip_frame - first_frame() < frames_ &&
            ((valid_ >> (clip_frame - first_frame())) & 1u);
   }
   // Component c (0..3: x, y, z, w) of animated sub-track `track` (file order, see ClipView::animated_tracks)
@@ -43,8 +49,8 @@ class BlockBuffer {
   // Animated sub-tracks and lane groups the buffer was reserved for.
   uint32_t tracks() const { return uint32_t(lane_of_track_.size()); }
   uint32_t groups() const { return groups_; }
-  // All decoded values in the layout above: 16 rows of groups() x 32 floats. 64-byte aligned.
-  std::span<const float> floats() const { return {rows(), size_t(groups_) * 32 * format::kBlockFrames}; }
+  // All decoded values in the layout above: block_frames() rows of groups() x 32 floats. 64-byte aligned.
+  std::span<const float> floats() const { return {rows(), size_t(groups_) * 32 * frames_}; }
   size_t bytes() const { return data_.size() * sizeof(float) + lane_of_track_.size() * sizeof(uint32_t); }
 
  private:
@@ -57,6 +63,7 @@ class BlockBuffer {
   std::vector<float> data_;
   std::vector<uint32_t> lane_of_track_;
   uint32_t groups_ = 0;
+  uint32_t frames_ = 1;
   uint32_t block_ = kNoBlock;
   uint32_t valid_ = 0;
 };

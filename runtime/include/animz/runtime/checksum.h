@@ -15,7 +15,9 @@ uint32_t checksum(const void* data, size_t size);
 namespace animz {
 
 // The checksum stored in a clip's header: over the metadata (metadata_size bytes from the file's start),
-// reading the checksum field itself as zero. Cost: as checksum(), plus a 64-byte copy.
+// reading the checksum field itself as zero; the field's place follows the version in bytes 4-5 (version 1:
+// bytes 60-63 of a 64-byte header; later versions: bytes 28-31 of a 32-byte one). 0 when metadata_size is
+// smaller than that header. Cost: as checksum(), plus a copy of the header.
 uint32_t metadata_checksum(const void* metadata, size_t metadata_size);
 
 }  // namespace animz

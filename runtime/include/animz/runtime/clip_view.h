@@ -47,19 +47,14 @@ struct BlockRange {
 class ClipView {
  public:
   // Validates the header, every section and the block index (offsets increasing and inside file_size) and
-  // checks the metadata checksum. `bytes` must hold at least the metadata (metadata_size bytes); it may hold the
-  // whole file, in which case blocks can be read straight from it. Nothing is copied; bytes must outlive the
-  // view. Cost: O(joints + blocks), no allocation.
+  // checks the metadata checksum. Reads every version from format::kOldestVersion to format::kVersion.
+  // `bytes` must hold at least the metadata (metadata_size bytes); it may hold the whole file, in which case
+  // blocks can be read straight from it. Nothing is copied; bytes must outlive the view. Safe for untrusted
+  // input: every failure is a Status. Cost: O(joints + blocks + metadata records), no allocation.
   static Status open(std::span<const std::byte> bytes, ClipView& out);
-
-  // What the first format::kHeaderSize bytes of a file say its size is, after the checks open() makes on them
-  // (magic, version, header size, metadata_size >= header and <= file_size). Lets a reader fetch exactly the
-  // bytes a file claims, and report a short file or trailing bytes, before reading the rest. Truncated when
-  // header holds fewer than kHeaderSize bytes. Safe for untrusted input; O(1).
-  static Status peek_sizes(std::span<const std::byte> header, uint32_t& metadata_size, uint64_t& file_size);
-
   // The file's format version (format::kVersion or an older one this runtime reads).
   uint16_t version() const { return version_; }
+  format::TrackType track_type() const { return format::TrackType(track_type_); }
   uint32_t joint_count() const { return joint_count_; }
   uint32_t frame_count() const { return frame_count_; }
   uint32_t block_count() const { return block_count_; }
@@ -67,18 +62,31 @@ class ClipView {
   // Seconds from the first frame to the last.
   float duration() const { return frame_count_ > 1 ? float(frame_count_ - 1) / sample_rate_ : 0.0f; }
   uint32_t flags() const { return flags_; }
+  // An additive clip: its default sub-tracks are the identity, not the rest pose (format::kFlagAdditive).
+  bool additive() const { return (flags_ & format::kFlagAdditive) != 0; }
   uint32_t metadata_size() const { return metadata_size_; }
   uint64_t file_size() const { return file_size_; }
   uint64_t skeleton_hash() const { return skeleton_hash_; }
   uint32_t animated_count() const { return animated_count_; }
   uint32_t constant_count() const { return constant_count_; }
 
-  // First frame of block b and its frame count (16, or fewer for the last block).
-  uint32_t block_first_frame(uint32_t b) const { return b * format::kBlockFrames; }
+  // The clip's name and the file it was made from, as the compressor was given them (UTF-8, not checked);
+  // empty when not recorded (always, in version 1). They point into the view's bytes.
+  std::string_view clip_name() const { return text(name_offset_, name_size_); }
+  std::string_view source_name() const { return text(source_offset_, source_size_); }
+  // Seconds: where the clip's first frame was on its source's timeline (0 when not recorded).
+  double start_time() const { return start_time_; }
+
+  // Frames per block (16 unless the writer chose otherwise; at most format::kMaxBlockFrames).
+  uint32_t block_frames() const { return block_frames_; }
+  // First frame of block b, its frame count (block_frames(), or fewer for the last block) and the block that
+  // holds a frame.
+  uint32_t block_first_frame(uint32_t b) const { return b * block_frames_; }
   uint32_t block_frames(uint32_t b) const {
-    const uint32_t rest = b < block_count_ ? frame_count_ - b * format::kBlockFrames : 0;
-    return rest < format::kBlockFrames ? rest : format::kBlockFrames;
+    const uint32_t rest = b < block_count_ ? frame_count_ - b * block_frames_ : 0;
+    return rest < block_frames_ ? rest : block_frames_;
   }
+  uint32_t block_of(uint32_t frame) const { return frame / block_frames_; }
   BlockRange block_range(uint32_t b) const;
   // The block's bytes when the view holds the whole file, else an empty span.
   std::span<const std::byte> block_bytes(uint32_t b) const;
@@ -97,9 +105,10 @@ class ClipView {
   Transform rest(uint32_t joint) const;
   std::string_view joint_name(uint32_t joint) const;
 
-  // Sizes of the sections, for `animz info`.
+  // Sizes of the sections, for `animz info`. header is the fixed header; records the version-2 metadata
+  // records (name, source, start time, skeleton hash, and any a later writer added).
   struct SectionSizes {
-    uint32_t header, kinds, constants, clip_ranges, block_index, skeleton;
+    uint32_t header, records, kinds, constants, clip_ranges, block_index, skeleton;
   };
   SectionSizes section_sizes() const;
 
@@ -107,15 +116,30 @@ class ClipView {
   size_t size() const { return size_; }
 
  private:
+  static Status open_v1(const std::byte* p, uint64_t size, ClipView& v);
+  static Status open_v2(const std::byte* p, uint64_t size, ClipView& v);
+  // The sections from kinds to the skeleton, laid out alike in every version (v1 pads kinds and drops to 4).
+  Status open_sections(uint64_t at, bool pad, uint32_t skeleton_offset);
+  std::string_view text(uint32_t offset, uint32_t size) const {
+    return {reinterpret_cast<const char*>(bytes_) + offset, size};
+  }
+
   const std::byte* bytes_ = nullptr;
   size_t size_ = 0;
   uint16_t version_ = 0;
-  uint32_t flags_ = 0, joint_count_ = 0, frame_count_ = 0, block_count_ = 0;
+  uint8_t track_type_ = 0;
+  uint32_t flags_ = 0, joint_count_ = 0, frame_count_ = 0, block_count_ = 0, block_frames_ = 1;
   uint32_t animated_count_ = 0, constant_count_ = 0, metadata_size_ = 0;
   float sample_rate_ = 0.0f;
   uint64_t file_size_ = 0, skeleton_hash_ = 0;
+  double start_time_ = 0.0;
+  uint32_t header_size_ = 0, records_end_ = 0;
+  uint32_t name_offset_ = 0, name_size_ = 0, source_offset_ = 0, source_size_ = 0;
   uint32_t kinds_offset_ = 0, const_index_offset_ = 0, constants_offset_ = 0, ranges_offset_ = 0;
-  uint32_t block_index_offset_ = 0, skeleton_offset_ = 0, names_offset_ = 0, skeleton_end_ = 0;
+  // The block index: u32 start offsets of blocks 1 .. count-1 from block_offsets_ (block 0 starts at
+  // metadata_size, the last ends at file_size), then count u32 checksums from block_checksums_.
+  uint32_t block_index_offset_ = 0, block_offsets_ = 0, block_checksums_ = 0, block_index_end_ = 0;
+  uint32_t skeleton_offset_ = 0, names_offset_ = 0, skeleton_end_ = 0;
   uint32_t const_rotation_count_ = 0;
 };
 

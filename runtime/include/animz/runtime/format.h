@@ -1,6 +1,7 @@
-// animz runtime: the .animz clip file layout, version 1. docs/FORMAT.md describes it byte by byte; this header
+// animz runtime: the .animz clip file layout. docs/FORMAT.md describes every version byte by byte; this header
 // is the one definition both the writer (compression/) and the readers (runtime/, streaming/) use.
-// Everything is little-endian.
+// Everything is little-endian. The writer writes kVersion; the reader reads every version from
+// kOldestVersion on (ClipView::open dispatches on the version field, in one place).
 #pragma once
 
 #include <cstdint>
@@ -8,38 +9,29 @@
 namespace animz::format {
 
 inline constexpr uint8_t kMagic[4] = {'A', 'N', 'M', 'Z'};
-inline constexpr uint16_t kVersion = 1;
-inline constexpr uint32_t kHeaderSize = 64;
-inline constexpr uint32_t kBlockFrames = 16;  // frames per block; the last block may be shorter
-inline constexpr uint32_t kPageSize = 4096;   // block alignment when kFlagPageAligned is set
+inline constexpr uint16_t kVersion = 2;        // written by compress()
+inline constexpr uint16_t kOldestVersion = 1;  // the oldest the reader opens
+// Frames per block the compressor writes; the last block may be shorter. A version-2 file names its own block
+// length (ClipView::block_frames(), 1 to kMaxBlockFrames), so code that plays a clip asks the clip, never this.
+inline constexpr uint32_t kBlockFrames = 16;
+inline constexpr uint32_t kMaxBlockFrames = 32;  // a block's valid-frame mask is 32 bits
+inline constexpr uint32_t kPageSize = 4096;      // block alignment when kFlagPageAligned is set
 inline constexpr uint32_t kMaxJoints = 65535;
 // How far a stored rotation's squared length may be from 1 (rest rotations; a constant's kept components and
 // rotation clip ranges by as much past 1). The codec's validate(Clip) uses the same bound.
 inline constexpr double kUnitTolerance = 2e-3;
+// Enough leading bytes to hold the fixed header of every version (ClipView::peek_sizes reads the sizes there).
+inline constexpr uint32_t kPeekBytes = 64;
 
 // Header flags.
 inline constexpr uint32_t kFlagDropLargest = 1u << 0;  // animated rotations drop their largest component, else W
 inline constexpr uint32_t kFlagPageAligned = 1u << 1;  // every block starts on a kPageSize boundary
 inline constexpr uint32_t kFlagSkeleton = 1u << 2;     // the skeleton section (names, parents, rest pose) is present
-inline constexpr uint32_t kKnownFlags = kFlagDropLargest | kFlagPageAligned | kFlagSkeleton;
+inline constexpr uint32_t kFlagAdditive = 1u << 3;     // version 2: an additive clip; default sub-tracks are identity
 
-// Byte offsets of the header fields.
-enum HeaderField : uint32_t {
-  kMagicOffset = 0,            // 4 bytes "ANMZ"
-  kVersionOffset = 4,          // u16
-  kHeaderSizeOffset = 6,       // u16, 64
-  kFlagsOffset = 8,            // u32
-  kJointCountOffset = 12,      // u32, 1..65535
-  kFrameCountOffset = 16,      // u32, >= 1
-  kSampleRateOffset = 20,      // f32, finite, > 0
-  kBlockCountOffset = 24,      // u32, ceil(frames / 16)
-  kAnimatedCountOffset = 28,   // u32, animated sub-tracks
-  kConstantCountOffset = 32,   // u32, constant sub-tracks
-  kMetadataSizeOffset = 36,    // u32, bytes before the first block: header, sections, block index, skeleton
-  kFileSizeOffset = 40,        // u64
-  kSkeletonHashOffset = 48,    // u64, skeleton_hash() of the skeleton the clip was made for
-  kSkeletonOffset = 56,        // u32, offset of the skeleton section, 0 when absent
-  kMetadataChecksumOffset = 60 // u32, checksum() of the metadata with this field read as 0
+// What a version-2 clip's tracks are (header byte 8). Version 1 clips are all kTransforms.
+enum TrackType : uint8_t {
+  kTransforms = 0,  // per joint a rotation, a translation and a scale sub-track
 };
 
 // A joint has three sub-tracks, in this order; sub-track s of joint j has index j * 3 + s.
@@ -47,7 +39,7 @@ enum SubTrack : uint32_t { kRotation = 0, kTranslation = 1, kScale = 2 };
 
 // How a sub-track is stored (2 bits each in the kinds section).
 enum TrackKind : uint32_t {
-  kDefault = 0,   // equal to the rest pose within the bound: nothing stored
+  kDefault = 0,   // equal to the rest pose (identity in an additive clip) within the bound: nothing stored
   kConstant = 1,  // one float32 value for the whole clip
   kAnimated = 2,  // per block: a bit rate, a range and samples
 };
@@ -68,5 +60,59 @@ inline constexpr uint32_t kRangeRecordBytes = 6;  // 3 components x (u8 min, u8 
 inline constexpr uint32_t clip_range_components(uint32_t flags, uint32_t sub_track) {
   return sub_track == kRotation && (flags & kFlagDropLargest) ? 4u : 3u;
 }
+
+// Version 2's fixed header (32 bytes), then its metadata records. Byte offsets:
+namespace v2 {
+inline constexpr uint32_t kHeaderSize = 32;
+inline constexpr uint32_t kKnownFlags = kFlagDropLargest | kFlagPageAligned | kFlagSkeleton | kFlagAdditive;
+enum HeaderField : uint32_t {
+  kMagicOffset = 0,             // 4 bytes "ANMZ"
+  kVersionOffset = 4,           // u16, 2
+  kFlagsOffset = 6,             // u16
+  kTrackTypeOffset = 8,         // u8, TrackType
+  kBlockFramesOffset = 9,       // u8, 1..kMaxBlockFrames
+  kJointCountOffset = 10,       // u16, >= 1
+  kFrameCountOffset = 12,       // u32, >= 1
+  kSampleRateOffset = 16,       // f32, finite, > 0
+  kMetadataSizeOffset = 20,     // u32, bytes before the first block
+  kFileSizeOffset = 24,         // u32
+  kMetadataChecksumOffset = 28  // u32, metadata_checksum() with this field read as 0
+};
+// Metadata records follow the header: u8 tag, LEB128 length, that many bytes; tag kEnd (no length) ends the
+// list. A reader skips a record whose tag it does not know unless the tag has kTagRequired set, in which case
+// it cannot play the clip correctly and reports UnsupportedVersion. A tag appears at most once.
+enum RecordTag : uint8_t {
+  kEnd = 0,
+  kClipName = 1,      // UTF-8, no terminator
+  kSourceName = 2,    // UTF-8 file name the clip was made from, no terminator
+  kStartTime = 3,     // f64: seconds, the clip's first frame on the source's timeline
+  kSkeletonHash = 4,  // u64: skeleton_hash() of the skeleton the clip was made for
+};
+inline constexpr uint8_t kTagRequired = 0x80;
+}  // namespace v2
+
+// Version 1's header (64 bytes), read only.
+namespace v1 {
+inline constexpr uint32_t kHeaderSize = 64;
+inline constexpr uint32_t kKnownFlags = kFlagDropLargest | kFlagPageAligned | kFlagSkeleton;
+enum HeaderField : uint32_t {
+  kMagicOffset = 0,            // 4 bytes "ANMZ"
+  kVersionOffset = 4,          // u16
+  kHeaderSizeOffset = 6,       // u16, 64
+  kFlagsOffset = 8,            // u32
+  kJointCountOffset = 12,      // u32, 1..65535
+  kFrameCountOffset = 16,      // u32, >= 1
+  kSampleRateOffset = 20,      // f32, finite, > 0
+  kBlockCountOffset = 24,      // u32, ceil(frames / 16)
+  kAnimatedCountOffset = 28,   // u32, animated sub-tracks
+  kConstantCountOffset = 32,   // u32, constant sub-tracks
+  kMetadataSizeOffset = 36,    // u32, bytes before the first block: header, sections, block index, skeleton
+  kFileSizeOffset = 40,        // u64
+  kSkeletonHashOffset = 48,    // u64, skeleton_hash() of the skeleton the clip was made for
+  kSkeletonOffset = 56,        // u32, offset of the skeleton section, 0 when absent
+  kMetadataChecksumOffset = 60 // u32, checksum() of the metadata with this field read as 0
+};
+inline constexpr uint32_t kBlockFrames = 16;
+}  // namespace v1
 
 }  // namespace animz::format

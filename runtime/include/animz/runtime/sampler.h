@@ -36,7 +36,8 @@ SamplePoint locate(uint32_t frame_count, float sample_rate, double t, Looping lo
 class Sampler {
  public:
   // Builds the base pose from the clip's constants and rest pose: rest_pose (joint_count transforms, e.g. the
-  // engine's bind pose) if given, else the clip's embedded skeleton. Fails with NoRestPose when the clip drops
+  // engine's bind pose) if given, else the clip's embedded skeleton; for an additive clip (ClipView::additive())
+  // the identity, whatever rest_pose says. Fails with NoRestPose when a clip that is not additive drops
   // rest-pose sub-tracks and has neither. `isa` picks the blending code (all give the same bits).
   // Allocates O(joints).
   Status init(const ClipView& clip, std::span<const Transform> rest_pose = {}, Isa isa = Isa::Auto);
@@ -76,7 +77,7 @@ class Sampler {
   std::vector<Transform> base_;
   std::vector<uint32_t> offsets_;      // per lane: byte offset of its value in a pose
   std::vector<uint32_t> joint_lanes_;  // per joint: the lanes of its rotation, translation and scale, or ~0
-  uint32_t lanes_ = 0, rotations_ = 0, groups_ = 0;
+  uint32_t lanes_ = 0, rotations_ = 0, groups_ = 0, block_frames_ = 0;
   Isa isa_ = Isa::Scalar;
 };
 
