@@ -976,6 +976,40 @@ TEST_CASE("additive clips play default sub-tracks as the identity") {
   CHECK(pose[0].translation.x == doctest::Approx(0.105).epsilon(1e-3));
 }
 
+TEST_CASE("the block length comes from the file, not from a constant") {
+  // A one-block clip reads the same whatever block length >= its frame count the header names: its bytes do
+  // not depend on it. 32 frames per block then sizes the buffers and masks for 32.
+  Decoded d;
+  compress_into(d, short_clip(12));
+  REQUIRE(d.view.block_count() == 1);
+  for (uint8_t length : {uint8_t(12), uint8_t(13), uint8_t(32)}) {
+    CAPTURE(int(length));
+    std::vector<std::byte> b = d.bytes;
+    put_at(b, format::v2::kBlockFramesOffset, &length, 1);
+    reseal(b, d.view.metadata_size());
+    ClipView v;
+    REQUIRE(ClipView::open(b, v) == Status::Ok);
+    CHECK(v.block_frames() == length);
+    CHECK(v.block_count() == 1);
+    BlockBuffer buf;
+    buf.reserve(v);
+    CHECK(buf.block_frames() == length);
+    CHECK(buf.floats().size() == size_t(buf.groups()) * 32 * length);
+    ClipSampler a, s;
+    REQUIRE(a.init(d.view) == Status::Ok);
+    REQUIRE(s.init(v) == Status::Ok);
+    std::vector<Transform> pa(v.joint_count()), pb(v.joint_count());
+    for (uint32_t step = 0; step < 2 * 12; ++step) {
+      const double t = step * 0.5 / v.sample_rate();
+      REQUIRE(a.sample(t, Looping::Wrap, Rounding::None, pa) == Status::Ok);
+      REQUIRE(s.sample(t, Looping::Wrap, Rounding::None, pb) == Status::Ok);
+      CHECK(std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(Transform)) == 0);
+      REQUIRE(s.seek(t, Looping::Wrap, Rounding::None, pb) == Status::Ok);
+      CHECK(std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(Transform)) == 0);
+    }
+  }
+}
+
 TEST_CASE("version 1 files: the header checks still hold") {
   const std::string path = std::string(ANIMZ_SOURCE_DIR) + "/tests/data/v1/walk_24f_1cm.animz";
   const std::vector<std::byte> good = read_file(path);
