@@ -52,6 +52,13 @@ class ClipView {
   // blocks can be read straight from it. Nothing is copied; bytes must outlive the view. Safe for untrusted
   // input: every failure is a Status. Cost: O(joints + blocks + metadata records), no allocation.
   static Status open(std::span<const std::byte> bytes, ClipView& out);
+  // What the first bytes of a file (format::kPeekBytes, or the whole file when shorter) say its sizes are,
+  // after the checks open() makes on them (magic, version, header size, metadata_size >= header and <=
+  // file_size). Lets a reader fetch exactly the bytes a file claims, and report a short file or trailing
+  // bytes, before reading the rest. Truncated when `header` holds less than the version's fixed header (64
+  // bytes for version 1, 32 for version 2). Safe for untrusted input; O(1).
+  static Status peek_sizes(std::span<const std::byte> header, uint32_t& metadata_size, uint64_t& file_size);
+
   // The file's format version (format::kVersion or an older one this runtime reads).
   uint16_t version() const { return version_; }
   format::TrackType track_type() const { return format::TrackType(track_type_); }
