@@ -2,6 +2,7 @@
 // clips, exit codes and messages for wrong arguments and damaged files, and atomic output.
 #include <animz/compression/import.h>
 #include <animz/runtime/checksum.h>
+#include <animz/runtime/clip_view.h>
 #include <animz/runtime/format.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -339,7 +340,7 @@ TEST_CASE("-o through a symlink writes its target; devices and '-' are written d
 
 namespace {
 
-// Where the sections of a v1 file start (docs/FORMAT.md), for the tampering below.
+// Where the sections of a file start (docs/FORMAT.md), for the tampering below.
 struct Layout {
   uint32_t joints = 0, flags = 0, constants = 0, ranges = 0, skeleton = 0;
   std::vector<uint32_t> kinds;  // per sub-track
@@ -353,30 +354,27 @@ T load_at(const std::string& b, size_t at) {
 }
 
 Layout layout_of(const std::string& b) {
+  animz::ClipView v;
+  REQUIRE(animz::ClipView::open(std::span(reinterpret_cast<const std::byte*>(b.data()), b.size()), v) ==
+          animz::Status::Ok);
   Layout l;
-  l.flags = load_at<uint32_t>(b, animz::format::kFlagsOffset);
-  l.joints = load_at<uint32_t>(b, animz::format::kJointCountOffset);
-  const auto align4 = [](size_t x) { return (x + 3) & ~size_t(3); };
-  uint32_t const_rotations = 0;
-  for (uint32_t s = 0; s < l.joints * 3; ++s) {
-    l.kinds.push_back((uint8_t(b[64 + s / 4]) >> ((s % 4) * 2)) & 3u);
-    if (l.kinds.back() == animz::format::kConstant && s % 3 == 0) ++const_rotations;
-  }
-  size_t constants = 0;
-  for (uint32_t k : l.kinds) constants += k == animz::format::kConstant;
-  l.constants = uint32_t(align4(64 + align4((l.joints * 6 + 7) / 8)) + align4((const_rotations * 2 + 7) / 8));
-  l.ranges = uint32_t(l.constants + constants * 12);
-  l.skeleton = load_at<uint32_t>(b, animz::format::kSkeletonOffset);
+  l.flags = v.flags();
+  l.joints = v.joint_count();
+  for (uint32_t j = 0; j < l.joints; ++j)
+    for (uint32_t s = 0; s < 3; ++s) l.kinds.push_back(v.kind(j, s));
+  const animz::ClipView::SectionSizes sz = v.section_sizes();
+  l.ranges = sz.header + sz.records + sz.kinds + sz.constants;  // the constants' floats end where ranges start
+  l.constants = l.ranges - v.constant_count() * 12;
+  l.skeleton = v.has_skeleton() ? l.ranges + sz.clip_ranges + sz.block_index : 0;
   return l;
 }
 
 // The file with a float replaced and the metadata checksum recomputed: damage the checksum cannot see.
 std::string tampered(std::string b, size_t at, float value) {
   std::memcpy(b.data() + at, &value, 4);
-  const uint32_t metadata_size = load_at<uint32_t>(b, animz::format::kMetadataSizeOffset);
-  std::memset(b.data() + animz::format::kMetadataChecksumOffset, 0, 4);
+  const uint32_t metadata_size = load_at<uint32_t>(b, animz::format::v2::kMetadataSizeOffset);
   const uint32_t sum = animz::metadata_checksum(b.data(), metadata_size);
-  std::memcpy(b.data() + animz::format::kMetadataChecksumOffset, &sum, 4);
+  std::memcpy(b.data() + animz::format::v2::kMetadataChecksumOffset, &sum, 4);
   return b;
 }
 
