@@ -2,6 +2,7 @@
 add_library(animz_compression
   src/clip.cpp
   src/error.cpp
+  src/metric.cpp
   src/import.cpp
   src/import_acl_sjson.cpp
   src/import_bvh.cpp

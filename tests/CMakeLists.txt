@@ -20,6 +20,7 @@ endfunction()
 
 animz_test(clip_test clip_test.cpp LIBS animz::compression)
 animz_test(error_test error_test.cpp LIBS animz::compression)
+animz_test(metric_test metric_test.cpp LIBS animz::compression)
 animz_test(import_test import_test.cpp LIBS animz::compression)
 animz_test(file_io_test file_io_test.cpp LIBS animz::compression)
 animz_test(assets_test assets_test.cpp LIBS animz::compression animz_assets)

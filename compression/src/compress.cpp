@@ -1,4 +1,5 @@
 #include <animz/compression/compress.h>
+#include <animz/compression/error.h>
 #include <animz/runtime/clip_sampler.h>
 #include <animz/runtime/detail/quantize.h>
 
@@ -7,6 +8,7 @@
 #include <cmath>
 
 #include "codec.h"
+#include "metric_eval.h"
 #include "parallel.h"
 #include "quat_math.h"
 #include "rate_search.h"
@@ -15,7 +17,6 @@ namespace animz {
 
 using namespace format;
 using namespace codec;
-using qmath::DTransform;
 
 namespace {
 
@@ -52,7 +53,8 @@ void store_constant_rotation(const float q[4], TrackPlan& s, float decoded[4]) {
 
 class Compressor {
  public:
-  Compressor(const Clip& clip, const CompressSettings& settings) : clip_(clip), settings_(settings) {
+  Compressor(const Clip& clip, const CompressSettings& settings, const Metric& metric, const Hierarchy& hierarchy)
+      : clip_(clip), settings_(settings), metric_(metric), hierarchy_(hierarchy) {
     plan_.joints = clip.joint_count();
     plan_.frames = clip.frame_count;
     plan_.blocks = (clip.frame_count + kBlockFrames - 1) / kBlockFrames;
@@ -60,12 +62,16 @@ class Compressor {
                   (settings.page_aligned ? kFlagPageAligned : 0u);
     plan_.sub.resize(size_t(plan_.joints) * 3);
     const uint32_t n = plan_.joints;
-    ctx_.subtree.resize(n);
-    // Each joint joins its own subtree and every ancestor's; ascending order puts parents first.
-    for (uint32_t j = 0; j < n; ++j)
-      for (int32_t k = int32_t(j); k >= 0; k = clip.skeleton.parents[size_t(k)]) ctx_.subtree[size_t(k)].push_back(j);
+    ctx_.metric = &metric_;
+    ctx_.hierarchy = &hierarchy_;
     ctx_.threshold.resize(n);
-    for (uint32_t j = 0; j < n; ++j) ctx_.threshold[j] = clip.joint_error[j].threshold * kSearchMargin;
+    ctx_.point_first.assign(1, 0);
+    for (uint32_t j = 0; j < n; ++j) {
+      ctx_.threshold[j] = metric.threshold(j) * kSearchMargin;
+      ctx_.point_first.push_back(ctx_.point_first.back() + metric.search_points(j).size());
+    }
+    raw_.resize(n);
+    lossy_.resize(n);
   }
 
   std::vector<std::byte> run(CompressStats* stats) {
@@ -76,12 +82,6 @@ class Compressor {
     ctx_.order = settings_.order;
     ctx_.track_of.assign(plan_.sub.size(), -1);
     for (size_t i = 0; i < plan_.animated.size(); ++i) ctx_.track_of[plan_.animated[i]] = int32_t(i);
-    ctx_.chain.resize(plan_.joints);
-    for (uint32_t j = 0; j < plan_.joints; ++j) {
-      for (int32_t k = int32_t(j); k >= 0; k = clip_.skeleton.parents[size_t(k)])
-        for (uint32_t s = 0; s < 3; ++s)
-          if (ctx_.track_of[size_t(k) * 3 + s] >= 0) ctx_.chain[j].push_back(uint32_t(ctx_.track_of[size_t(k) * 3 + s]));
-    }
 
     results_.resize(plan_.blocks);
     blocks_.resize(plan_.blocks);
@@ -90,7 +90,7 @@ class Compressor {
     for (uint32_t b = 0; b < plan_.blocks; ++b) todo[b] = b;
     std::vector<std::byte> file;
     uint32_t rounds = 0;
-    double max_error = 0.0;
+    Worst worst;
     for (;; ++rounds) {
       parallel_for(uint32_t(todo.size()), settings_, [&](uint32_t i) {
         const uint32_t b = todo[i];
@@ -99,12 +99,18 @@ class Compressor {
                                  results_[b].samples);
       });
       file = write_file(plan_, clip_, settings_, blocks_);
-      todo = verify(file, max_error);
+      todo = verify(file, worst);
       if (todo.empty() || rounds >= 16) break;
     }
     if (stats) {
       stats->repair_rounds = rounds;
-      stats->max_error = max_error;
+      stats->max_error = worst.error;
+      stats->max_error_joint = worst.joint;
+      stats->metric = metric_.kind();
+      stats->metric_points = metric_.point_count();
+      stats->search_points = metric_.search_point_count();
+      stats->mesh_max_error = worst.mesh;
+      stats->mesh_worst_vertex = worst.vertex;
       for (const TrackPlan& s : plan_.sub) {
         stats->default_tracks += s.kind == kDefault;
         stats->constant_tracks += s.kind == kConstant;
@@ -185,22 +191,23 @@ class Compressor {
       same = std::equal(x, x + width, v);
     }
     if (same) return true;
+    (void)n;
     const auto& parents = clip_.skeleton.parents;
-    std::vector<DTransform> raw(n), lossy(n);
-    std::vector<uint32_t> ancestors;
-    for (int32_t k = parents[j]; k >= 0; k = parents[size_t(k)]) ancestors.push_back(uint32_t(k));
+    ancestors_.clear();
+    for (int32_t k = parents[j]; k >= 0; k = parents[size_t(k)]) ancestors_.push_back(uint32_t(k));
+    std::reverse(ancestors_.begin(), ancestors_.end());
+    const std::span<const uint32_t> tree = hierarchy_.subtree(j);
     for (uint32_t f = 0; f < plan_.frames; ++f) {
-      auto place = [&](uint32_t k, const Transform& decided) {
+      auto raw = [&](uint32_t k) { return qmath::widen(clip_.at(f, k)); };
+      auto lossy = [&](uint32_t k) { return qmath::widen(k == j ? with_sub(decided(f, k), s, v) : decided(f, k)); };
+      compose_joints(parents, ancestors_, raw, raw_.data(), true);
+      compose_joints(parents, ancestors_, lossy, lossy_.data(), false);
+      for (uint32_t k : tree) {
         const int32_t p = parents[k];
-        const DTransform r = qmath::widen(clip_.at(f, k)), l = qmath::widen(decided);
-        raw[k] = p < 0 ? r : qmath::compose(raw[size_t(p)], r);
-        lossy[k] = p < 0 ? l : qmath::compose_unnormalized(lossy[size_t(p)], l);
-      };
-      for (size_t a = ancestors.size(); a-- > 0;) place(ancestors[a], decided(f, ancestors[a]));
-      for (uint32_t k : ctx_.subtree[j]) {
-        place(k, k == j ? with_sub(decided(f, k), s, v) : decided(f, k));
-        if (joint_error_d(raw[k], lossy[k], clip_.joint_error[k].shell_distance) > ctx_.threshold[k] * kClassifyBudget)
-          return false;
+        raw_[k] = codec::compose(p < 0 ? nullptr : &raw_[size_t(p)], raw(k), true);
+        lossy_[k] = codec::compose(p < 0 ? nullptr : &lossy_[size_t(p)], lossy(k), false);
+        const double limit = ctx_.threshold[k] * kClassifyBudget;
+        if (max_error_sq(raw_[k], lossy_[k], metric_.search_points(k)) > limit * limit) return false;
       }
     }
     return true;
@@ -214,18 +221,6 @@ class Compressor {
     if (plan_.sub[size_t(k) * 3 + kTranslation].kind != kAnimated) t.translation = base.translation;
     if (plan_.sub[size_t(k) * 3 + kScale].kind != kAnimated) t.scale = base.scale;
     return t;
-  }
-
-  static double joint_error_d(const DTransform& a, const DTransform& b, double d) {
-    double e = 0.0;
-    const qmath::DVec3 axes[3] = {{d, 0, 0}, {0, d, 0}, {0, 0, d}};
-    for (const auto& v : axes) {
-      const auto pa = qmath::rotate(a.q, {a.s.x * v.x, a.s.y * v.y, a.s.z * v.z});
-      const auto pb = qmath::rotate(b.q, {b.s.x * v.x, b.s.y * v.y, b.s.z * v.z});
-      const double dx = pa.x + a.t.x - pb.x - b.t.x, dy = pa.y + a.t.y - pb.y - b.t.y, dz = pa.z + a.t.z - pb.z - b.t.z;
-      e = std::max(e, std::sqrt(dx * dx + dy * dy + dz * dz));
-    }
-    return e;
   }
 
   // Clip ranges of the animated sub-tracks: over every block's samples, rotations flipped as their blocks
@@ -264,36 +259,52 @@ class Compressor {
     }
   }
 
-  // Decodes the file as the runtime will and measures every frame and midpoint. Returns the blocks that must
-  // be searched again, with raised floors.
-  std::vector<uint32_t> verify(const std::vector<std::byte>& file, double& max_error) {
+  struct Worst {
+    double error = 0.0, mesh = 0.0;
+    uint32_t joint = 0, vertex = 0;
+  };
+
+  // Decodes the file as the runtime will and measures every frame and midpoint over every point of the metric
+  // (and, with a mesh, every vertex's skinned displacement, for the report). Returns the blocks that must be
+  // searched again, with raised floors.
+  std::vector<uint32_t> verify(const std::vector<std::byte>& file, Worst& worst) {
     ClipView view;
     if (ClipView::open(file, view) != Status::Ok) throw Error(clip_.name + ": internal error: the written clip does not open");
     const uint32_t n = plan_.joints, steps = plan_.frames > 1 ? 2 * plan_.frames - 1 : 1;
-    std::vector<std::vector<uint32_t>> bad(plan_.blocks);  // per block: violating (step, joint) pairs
-    std::vector<double> block_max(plan_.blocks, 0.0);
+    std::vector<std::vector<uint32_t>> bad(plan_.blocks);  // per block: violating joints
+    std::vector<Worst> block_worst(plan_.blocks);
+    const auto& parents = clip_.skeleton.parents;
     parallel_for(plan_.blocks, settings_, [&](uint32_t b) {
       ClipSampler sampler;
       if (sampler.init(view, {}, clip_.skeleton.rest) != Status::Ok) throw Error(clip_.name + ": internal error: sampler");
       std::vector<Transform> lossy(n), raw(n);
       std::vector<DTransform> ro(n), lo(n);
+      Worst& w = block_worst[b];
       const uint32_t begin = 2 * b * kBlockFrames, end = std::min(steps, 2 * (b + 1) * kBlockFrames);
       for (uint32_t step = begin; step < end; ++step) {
         const double t = step * 0.5 / clip_.sample_rate;
         if (sampler.sample(t, Looping::Clamp, Rounding::None, lossy) != Status::Ok) throw Error(clip_.name + ": internal error: decode");
         if (step & 1u) sample_local(clip_, t, Wrap::Clamp, raw.data());
         else std::copy_n(&clip_.at(step / 2, 0), n, raw.data());
+        compose_all(parents, [&](uint32_t k) { return qmath::widen(raw[k]); }, ro.data(), true);
+        compose_all(parents, [&](uint32_t k) { return qmath::widen(lossy[k]); }, lo.data(), true);
         for (uint32_t j = 0; j < n; ++j) {
-          const int32_t p = clip_.skeleton.parents[j];
-          ro[j] = p < 0 ? qmath::widen(raw[j]) : qmath::compose(ro[size_t(p)], qmath::widen(raw[j]));
-          lo[j] = p < 0 ? qmath::widen(lossy[j]) : qmath::compose(lo[size_t(p)], qmath::widen(lossy[j]));
-          const double e = joint_error_d(ro[j], lo[j], clip_.joint_error[j].shell_distance);
-          block_max[b] = std::max(block_max[b], e);
-          if (e > clip_.joint_error[j].threshold * kSearchMargin) bad[b].push_back(j);
+          const double e = std::sqrt(max_error_sq(ro[j], lo[j], metric_.points(j)));
+          if (e > w.error) w.error = e, w.joint = j;
+          if (e > metric_.threshold(j) * kSearchMargin) bad[b].push_back(j);
+        }
+        if (settings_.mesh) {
+          uint32_t v = 0;
+          const double e = mesh_error(*settings_.mesh, clip_.skeleton, raw.data(), lossy.data(), &v);
+          if (e > w.mesh) w.mesh = e, w.vertex = v;
         }
       }
     });
-    max_error = *std::max_element(block_max.begin(), block_max.end());
+    worst = {};
+    for (const Worst& w : block_worst) {  // in block order, so the first worst wins whatever the threads
+      if (w.error > worst.error) worst.error = w.error, worst.joint = w.joint;
+      if (w.mesh > worst.mesh) worst.mesh = w.mesh, worst.vertex = w.vertex;
+    }
     std::vector<uint32_t> redo;
     for (uint32_t b = 0; b < plan_.blocks; ++b) {
       if (bad[b].empty()) continue;
@@ -305,8 +316,12 @@ class Compressor {
           floor.resize(plan_.animated.size());
           for (size_t i = 0; i < floor.size(); ++i) floor[i] = uint8_t(results_[target].tracks[i].rate);
         }
+        // Every animated track of the joint and its ancestors.
         for (uint32_t j : bad[b])
-          for (uint32_t i : ctx_.chain[j]) floor[i] = uint8_t(std::min<uint32_t>(kRateFloat, results_[target].tracks[i].rate + 1));
+          for (int32_t k = int32_t(j); k >= 0; k = parents[size_t(k)])
+            for (uint32_t s = 0; s < 3; ++s)
+              if (const int32_t i = ctx_.track_of[size_t(k) * 3 + s]; i >= 0)
+                floor[size_t(i)] = uint8_t(std::min<uint32_t>(kRateFloat, results_[target].tracks[size_t(i)].rate + 1));
         if (redo.empty() || redo.back() != target) redo.push_back(target);
       }
     }
@@ -315,6 +330,10 @@ class Compressor {
 
   const Clip& clip_;
   const CompressSettings& settings_;
+  const Metric& metric_;
+  const Hierarchy& hierarchy_;
+  std::vector<DTransform> raw_, lossy_;  // classification's object poses
+  std::vector<uint32_t> ancestors_;
   Plan plan_;
   SearchContext ctx_;
   std::vector<BlockResult> results_;
@@ -328,7 +347,15 @@ std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settin
   const auto start = std::chrono::steady_clock::now();
   validate(clip, clip.name.empty() ? "clip" : clip.name);
   if (clip.joint_count() > kMaxJoints) throw Error(clip.name + ": more than 65535 joints");
-  Compressor c(clip, settings);
+  const Hierarchy hierarchy(clip.skeleton.parents);
+  if (hierarchy.depth_sum > kMaxDepthSum)
+    throw Error(clip.name + ": the hierarchy is too deep to compress in bounded time: the sum over joints of their "
+                "depth is " + std::to_string(hierarchy.depth_sum) + ", past the limit of " +
+                std::to_string(kMaxDepthSum) + " (a chain longer than 2,828 joints is; real rigs stay under 20,000)");
+  if (settings.mesh) validate(*settings.mesh, clip.skeleton, clip.name.empty() ? "mesh" : clip.name + ": mesh");
+  const Metric metric(clip.skeleton, clip.joint_error, settings.metric, settings.mesh,
+                      clip.name.empty() ? "mesh" : clip.name + ": mesh");
+  Compressor c(clip, settings, metric, hierarchy);
   std::vector<std::byte> out = c.run(stats);
   if (stats) stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

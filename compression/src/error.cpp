@@ -3,55 +3,34 @@
 #include <algorithm>
 #include <cmath>
 
-#include "quat_math.h"
+#include "metric_eval.h"
 
 namespace animz {
 
-using qmath::DTransform;
-using qmath::DVec3;
-
-namespace {
-
-DVec3 point(const DTransform& x, const DVec3& v) {
-  const DVec3 r = qmath::rotate(x.q, {x.s.x * v.x, x.s.y * v.y, x.s.z * v.z});
-  return {r.x + x.t.x, r.y + x.t.y, r.z + x.t.z};
-}
-
-double vertex_error(const DTransform& a, const DTransform& b, double d) {
-  double e = 0.0;
-  const DVec3 axes[3] = {{d, 0, 0}, {0, d, 0}, {0, 0, d}};
-  for (const DVec3& v : axes) {
-    const DVec3 p = point(a, v), q = point(b, v);
-    e = std::max(e, std::sqrt((p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y) + (p.z - q.z) * (p.z - q.z)));
-  }
-  return e;
-}
-
-void to_object(const Skeleton& s, const Transform* local, std::vector<DTransform>& out) {
-  out.resize(s.joint_count());
-  for (uint32_t j = 0; j < s.joint_count(); ++j) {
-    const int32_t p = s.parents[j];
-    out[j] = p < 0 ? qmath::widen(local[j]) : qmath::compose(out[size_t(p)], qmath::widen(local[j]));
-  }
-}
-
-}  // namespace
+using codec::DTransform;
+using codec::DVec3;
 
 double joint_error(const Transform& raw_object, const Transform& lossy_object, float shell_distance) {
-  return vertex_error(qmath::widen(raw_object), qmath::widen(lossy_object), shell_distance);
+  const double d = shell_distance;
+  const Metric::Point shell[3] = {{d, 0, 0, 1}, {0, d, 0, 1}, {0, 0, d, 1}};
+  return std::sqrt(codec::max_error_sq(qmath::widen(raw_object), qmath::widen(lossy_object), shell));
 }
 
 void pose_error(const Skeleton& skeleton, const std::vector<JointError>& settings, const Transform* raw_local,
                 const Transform* lossy_local, double* errors) {
-  std::vector<DTransform> a, b;
-  to_object(skeleton, raw_local, a);
-  to_object(skeleton, lossy_local, b);
-  for (uint32_t j = 0; j < skeleton.joint_count(); ++j) errors[j] = vertex_error(a[j], b[j], settings[j].shell_distance);
+  Metric(skeleton, settings, MetricKind::Joint).pose_error(skeleton, raw_local, lossy_local, errors);
 }
 
 ErrorReport measure_error(const Clip& raw, const PoseSource& lossy, bool midpoints) {
+  return measure_error(raw, Metric(raw.skeleton, raw.joint_error, MetricKind::Joint), lossy, midpoints);
+}
+
+ErrorReport measure_error(const Clip& raw, const Metric& metric, const PoseSource& lossy, bool midpoints,
+                          const SkinnedMesh* mesh) {
   const uint32_t n = raw.joint_count();
   ErrorReport r;
+  r.metric = metric.kind();
+  r.has_mesh = mesh != nullptr;
   std::vector<double> all;
   std::vector<Transform> raw_pose(n), lossy_pose(n);
   std::vector<double> errors(n);
@@ -67,16 +46,29 @@ ErrorReport measure_error(const Clip& raw, const PoseSource& lossy, bool midpoin
     else
       std::copy_n(&raw.at(uint32_t(frame), 0), n, raw_pose.data());
     lossy(t, lossy_pose.data());
-    pose_error(raw.skeleton, raw.joint_error, raw_pose.data(), lossy_pose.data(), errors.data());
+    metric.pose_error(raw.skeleton, raw_pose.data(), lossy_pose.data(), errors.data());
     for (uint32_t j = 0; j < n; ++j) {
       const double e = errors[j];
       all.push_back(e);
-      if (e <= raw.joint_error[j].threshold) ++within;
+      if (e <= metric.threshold(j)) ++within;
       if (e > r.max || all.size() == 1) {
         r.max = e;
         r.worst_joint = j;
         r.worst_time = t;
         r.worst_at_midpoint = mid;
+      }
+    }
+    if (mesh) {
+      uint32_t v = 0;
+      const double e = mesh_error(*mesh, raw.skeleton, raw_pose.data(), lossy_pose.data(), &v);
+      if (e > r.mesh_max || i == 0) {
+        r.mesh_max = e;
+        r.mesh_worst_vertex = v;
+        r.mesh_worst_time = t;
+        if (v < mesh->joints.size()) {
+          const auto& w = mesh->weights[v];
+          r.mesh_worst_joint = mesh->joints[v][size_t(std::max_element(w.begin(), w.end()) - w.begin())];
+        }
       }
     }
   }
@@ -92,20 +84,22 @@ ErrorReport measure_error(const Clip& raw, const PoseSource& lossy, bool midpoin
 }
 
 double mesh_error(const SkinnedMesh& mesh, const Skeleton& skeleton, const Transform* raw_local,
-                  const Transform* lossy_local) {
-  std::vector<DTransform> a, b;
-  to_object(skeleton, raw_local, a);
-  to_object(skeleton, lossy_local, b);
+                  const Transform* lossy_local, uint32_t* worst_vertex) {
+  const uint32_t n = skeleton.joint_count();
+  std::vector<DTransform> a(n), b(n);
+  codec::compose_all(skeleton.parents, [&](uint32_t k) { return qmath::widen(raw_local[k]); }, a.data(), true);
+  codec::compose_all(skeleton.parents, [&](uint32_t k) { return qmath::widen(lossy_local[k]); }, b.data(), true);
   // Skinning matrix per joint: object transform (as a 3x4 matrix) times inverse bind.
   auto skin = [&](const std::vector<DTransform>& obj, std::vector<double>& m) {
-    m.assign(size_t(skeleton.joint_count()) * 12, 0.0);
-    for (uint32_t j = 0; j < skeleton.joint_count(); ++j) {
-      const DTransform& x = obj[j];
-      double w[12];  // columns of the joint's object matrix, then its translation
-      const DVec3 cx = qmath::rotate(x.q, {x.s.x, 0, 0}), cy = qmath::rotate(x.q, {0, x.s.y, 0}),
-                  cz = qmath::rotate(x.q, {0, 0, x.s.z});
-      const DVec3 cols[4] = {cx, cy, cz, x.t};
-      for (int c = 0; c < 4; ++c) w[c * 3] = cols[c].x, w[c * 3 + 1] = cols[c].y, w[c * 3 + 2] = cols[c].z;
+    m.assign(size_t(n) * 12, 0.0);
+    for (uint32_t j = 0; j < n; ++j) {
+      const codec::Placement x = codec::placement(obj[j]);
+      double w[12];  // columns of the joint's object matrix (rotation times scale), then its translation
+      for (int c = 0; c < 3; ++c) {
+        const double s = c == 0 ? x.s.x : c == 1 ? x.s.y : x.s.z;
+        for (int r = 0; r < 3; ++r) w[c * 3 + r] = x.m[c * 3 + r] * s;
+      }
+      w[9] = x.t.x, w[10] = x.t.y, w[11] = x.t.z;
       const auto& ib = mesh.inverse_bind[j];
       for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 3; ++r) {
@@ -121,19 +115,21 @@ double mesh_error(const SkinnedMesh& mesh, const Skeleton& skeleton, const Trans
   double worst = 0.0;
   for (size_t v = 0; v < mesh.positions.size(); ++v) {
     const Vec3& p = mesh.positions[v];
-    double pa[3] = {0, 0, 0}, pb[3] = {0, 0, 0};
+    double d[3] = {0, 0, 0};
     for (int i = 0; i < 4; ++i) {
-      const float wt = mesh.weights[v][size_t(i)];
-      if (wt == 0.0f) continue;
+      const double wt = mesh.weights[v][size_t(i)];
+      if (wt == 0.0 || mesh.joints[v][size_t(i)] >= n) continue;
       const double* A = &ma[size_t(mesh.joints[v][size_t(i)]) * 12];
       const double* B = &mb[size_t(mesh.joints[v][size_t(i)]) * 12];
-      for (int r = 0; r < 3; ++r) {
-        pa[r] += wt * (A[r] * p.x + A[3 + r] * p.y + A[6 + r] * p.z + A[9 + r]);
-        pb[r] += wt * (B[r] * p.x + B[3 + r] * p.y + B[6 + r] * p.z + B[9 + r]);
-      }
+      for (int r = 0; r < 3; ++r)
+        d[r] += wt * ((A[r] - B[r]) * p.x + (A[3 + r] - B[3 + r]) * p.y + (A[6 + r] - B[6 + r]) * p.z +
+                      (A[9 + r] - B[9 + r]));
     }
-    worst = std::max(worst, std::sqrt((pa[0] - pb[0]) * (pa[0] - pb[0]) + (pa[1] - pb[1]) * (pa[1] - pb[1]) +
-                                      (pa[2] - pb[2]) * (pa[2] - pb[2])));
+    const double e = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (e > worst) {
+      worst = e;
+      if (worst_vertex) *worst_vertex = uint32_t(v);
+    }
   }
   return worst;
 }

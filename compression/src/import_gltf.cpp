@@ -247,6 +247,7 @@ class Importer {
     for (size_t a = 0; a < m_.animations.size(); ++a) out_.clips.push_back(animation(a));
     if (m_.animations.empty()) out_.notes.push_back(path_ + ": the file has no animations, so no clips");
     load_mesh();
+    if (out_.mesh) out_.mesh_skeleton = skeleton_;
     return std::move(out_);
   }
 

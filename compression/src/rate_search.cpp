@@ -6,26 +6,13 @@
 namespace animz::codec {
 
 using namespace format;
-using qmath::DTransform;
-using qmath::DVec3;
 
 namespace {
 
-// Object-space positions of the three virtual vertices at distance d along the local axes: the columns of
-// the rotation matrix, scaled, plus the translation.
-inline void vertices(const DTransform& x, double d, DVec3 out[3]) {
-  const double qx = x.q.x, qy = x.q.y, qz = x.q.z, qw = x.q.w;
-  const double xx = qx * qx, yy = qy * qy, zz = qz * qz, xy = qx * qy, xz = qx * qz, yz = qy * qz;
-  const double wx = qw * qx, wy = qw * qy, wz = qw * qz;
-  const double sx = x.s.x * d, sy = x.s.y * d, sz = x.s.z * d;
-  out[0] = {x.t.x + (1 - 2 * (yy + zz)) * sx, x.t.y + 2 * (xy + wz) * sx, x.t.z + 2 * (xz - wy) * sx};
-  out[1] = {x.t.x + 2 * (xy - wz) * sy, x.t.y + (1 - 2 * (xx + zz)) * sy, x.t.z + 2 * (yz + wx) * sy};
-  out[2] = {x.t.x + 2 * (xz + wy) * sz, x.t.y + 2 * (yz - wx) * sz, x.t.z + (1 - 2 * (xx + yy)) * sz};
-}
-
 class BlockSearch {
  public:
-  BlockSearch(const SearchContext& ctx, uint32_t b) : ctx_(ctx), clip_(*ctx.clip), plan_(*ctx.plan) {
+  BlockSearch(const SearchContext& ctx, uint32_t b)
+      : ctx_(ctx), clip_(*ctx.clip), plan_(*ctx.plan), parents_(ctx.clip->skeleton.parents) {
     joints_ = plan_.joints;
     first_ = b * kBlockFrames;
     frames_ = std::min(kBlockFrames, plan_.frames - first_);
@@ -46,18 +33,20 @@ class BlockSearch {
         }
       }
     }
-    // Raw vertices, and the lossy state with every animated track at full float precision.
-    raw_vertex_.resize(size_t(frames_) * joints_ * 3);
+    // Raw points, and the lossy state with every animated track at full float precision.
+    const Metric& metric = *ctx_.metric;
+    points_ = ctx_.point_first.back();
+    raw_point_.resize(size_t(frames_) * points_);
     local_.resize(size_t(frames_) * joints_);
     object_.resize(size_t(frames_) * joints_);
     scratch_.resize(size_t(frames_) * joints_);
     std::vector<DTransform> raw(joints_);
     for (uint32_t f = 0; f < frames_; ++f) {
+      compose_all(parents_, [&](uint32_t k) { return qmath::widen(clip_.at(first_ + f, k)); }, raw.data(), true);
       for (uint32_t j = 0; j < joints_; ++j) {
-        const DTransform l = qmath::widen(clip_.at(first_ + f, j));
-        const int32_t p = clip_.skeleton.parents[j];
-        raw[j] = p < 0 ? l : qmath::compose(raw[size_t(p)], l);
-        vertices(raw[j], clip_.joint_error[j].shell_distance, &raw_vertex_[(size_t(f) * joints_ + j) * 3]);
+        const Placement x = placement(raw[j]);
+        DVec3* out = &raw_point_[size_t(f) * points_ + ctx_.point_first[j]];
+        for (const Metric::Point& p : metric.search_points(j)) *out++ = place(x, p);
         local_[size_t(f) * joints_ + j] = qmath::widen(ctx_.base_local[j]);
       }
     }
@@ -67,12 +56,10 @@ class BlockSearch {
                    kRateFloat, result_.tracks[i]);
       apply(uint32_t(i), result_.tracks[i], local_);
     }
-    for (uint32_t f = 0; f < frames_; ++f)
-      for (uint32_t j = 0; j < joints_; ++j) {
-        const int32_t p = clip_.skeleton.parents[j];
-        const size_t at = size_t(f) * joints_;
-        object_[at + j] = p < 0 ? local_[at + j] : qmath::compose_unnormalized(object_[at + size_t(p)], local_[at + j]);
-      }
+    for (uint32_t f = 0; f < frames_; ++f) {
+      const size_t at = size_t(f) * joints_;
+      compose_all(parents_, [&](uint32_t k) { return local_[at + k]; }, &object_[at], false);
+    }
   }
 
   BlockResult run(const std::vector<uint8_t>& floor) {
@@ -121,8 +108,8 @@ class BlockSearch {
   bool try_rate(uint32_t i, uint32_t rate, double budget = 1.0) {
     const uint32_t sub = plan_.animated[i], j = sub / 3;
     encode_track(plan_.sub[sub], sub % 3 == kRotation, result_.samples[i], frames_, rate, candidate_);
-    const std::vector<uint32_t>& tree = ctx_.subtree[j];
-    const auto& parents = clip_.skeleton.parents;
+    const std::span<const uint32_t> tree = ctx_.hierarchy->subtree(j);
+    const Metric& metric = *ctx_.metric;
     for (uint32_t f = 0; f < frames_; ++f) {
       const size_t at = size_t(f) * joints_;
       DTransform l = local_[at + j];
@@ -134,19 +121,18 @@ class BlockSearch {
       else
         l.s = {candidate_.decoded[0][f], candidate_.decoded[1][f], candidate_.decoded[2][f]};
       for (uint32_t k : tree) {
-        const int32_t p = parents[k];
-        const DTransform& local = k == j ? l : local_[at + k];
+        // The subtree's root composes with its parent as decided; the rest with the candidate's objects.
+        const int32_t p = parents_[k];
         const DTransform* parent = p < 0 ? nullptr : (k == j ? &object_[at + size_t(p)] : &scratch_[at + size_t(p)]);
         DTransform& o = scratch_[at + k];
-        o = parent ? qmath::compose_unnormalized(*parent, local) : local;
+        o = compose(parent, k == j ? l : local_[at + k], false);
+        const std::span<const Metric::Point> points = metric.search_points(k);
+        if (points.empty()) continue;
         const double limit = ctx_.threshold[k] * ctx_.threshold[k] * budget * budget;
-        DVec3 lossy[3];
-        vertices(o, clip_.joint_error[k].shell_distance, lossy);
-        for (int a = 0; a < 3; ++a) {
-          const DVec3 v = lossy[a], r = raw_vertex_[(at + k) * 3 + size_t(a)];
-          const double dx = v.x - r.x, dy = v.y - r.y, dz = v.z - r.z;
-          if (dx * dx + dy * dy + dz * dz > limit) return false;
-        }
+        const Placement x = placement(o);
+        const DVec3* r = &raw_point_[size_t(f) * points_ + ctx_.point_first[k]];
+        for (size_t a = 0; a < points.size(); ++a)
+          if (points[a].factor * points[a].factor * distance_sq(place(x, points[a]), r[a]) > limit) return false;
       }
     }
     last_try_ = i;
@@ -171,7 +157,7 @@ class BlockSearch {
     apply(i, candidate_, local_);
     const uint32_t j = plan_.animated[i] / 3;
     for (uint32_t f = 0; f < frames_; ++f)
-      for (uint32_t k : ctx_.subtree[j]) object_[size_t(f) * joints_ + k] = scratch_[size_t(f) * joints_ + k];
+      for (uint32_t k : ctx_.hierarchy->subtree(j)) object_[size_t(f) * joints_ + k] = scratch_[size_t(f) * joints_ + k];
     rate_[i] = rate;
     result_.tracks[i] = candidate_;
     last_try_ = ~0u;
@@ -180,20 +166,20 @@ class BlockSearch {
   void recompute_subtree(uint32_t j) {
     for (uint32_t f = 0; f < frames_; ++f) {
       const size_t at = size_t(f) * joints_;
-      for (uint32_t k : ctx_.subtree[j]) {
-        const int32_t p = clip_.skeleton.parents[k];
-        object_[at + k] = p < 0 ? local_[at + k] : qmath::compose_unnormalized(object_[at + size_t(p)], local_[at + k]);
-      }
+      compose_joints(parents_, ctx_.hierarchy->subtree(j), [&](uint32_t k) { return local_[at + k]; }, &object_[at],
+                     false);
     }
   }
 
   const SearchContext& ctx_;
   const Clip& clip_;
   const Plan& plan_;
+  const std::vector<int32_t>& parents_;
   uint32_t joints_ = 0, first_ = 0, frames_ = 0;
+  size_t points_ = 0;  // search points per frame, all joints
   BlockResult result_;
   std::vector<uint8_t> rate_;
-  std::vector<DVec3> raw_vertex_;
+  std::vector<DVec3> raw_point_;  // frame-major: every joint's search points, as ctx_.point_first lays them out
   std::vector<DTransform> local_, object_, scratch_;
   EncodedTrack candidate_;
   uint32_t last_try_ = ~0u;

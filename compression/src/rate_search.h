@@ -2,6 +2,7 @@
 #pragma once
 
 #include "codec.h"
+#include "metric_eval.h"
 #include "quat_math.h"
 
 namespace animz::codec {
@@ -10,9 +11,10 @@ namespace animz::codec {
 struct SearchContext {
   const Clip* clip = nullptr;
   const Plan* plan = nullptr;
+  const Metric* metric = nullptr;
+  const Hierarchy* hierarchy = nullptr;
+  std::vector<size_t> point_first;              // per joint: its first search point in a frame's list, then the count
   std::vector<Transform> base_local;            // per joint: rest or constant values, as decoded
-  std::vector<std::vector<uint32_t>> subtree;   // per joint: itself and its descendants, parents first
-  std::vector<std::vector<uint32_t>> chain;     // per joint: animated tracks of it and its ancestors
   std::vector<int32_t> track_of;                // per sub-track: its animated track index, or -1
   std::vector<double> threshold;                // per joint, metres, with the search's safety margin
   SearchOrder order = SearchOrder::RootToLeaf;

@@ -3,6 +3,8 @@
 
 #include <animz/compression/clip.h>
 #include <animz/compression/file_io.h>  // read_file, write_file_atomic (they lived here first)
+#include <animz/compression/mesh.h>
+#include <animz/compression/metric.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -30,6 +32,11 @@ struct CompressSettings {
   // Runs the compressor's loops on this pool instead (threads is then ignored): a batch shares one pool, so no
   // thread is started per clip. Not owned; must outlive the call.
   TaskPool* pool = nullptr;
+  // The error metric (metric.h). Auto: the mesh metric when mesh is set, else ACL's virtual vertices (Joint).
+  MetricKind metric = MetricKind::Auto;
+  // A skinned mesh of the clip's skeleton (joint indices and inverse_bind per clip joint), not owned; it must
+  // outlive the call. The metric then bounds the displacement of its vertices.
+  const SkinnedMesh* mesh = nullptr;
 };
 
 struct CompressStats {
@@ -37,13 +44,28 @@ struct CompressStats {
   uint32_t default_tracks = 0, constant_tracks = 0, animated_tracks = 0;
   uint32_t repair_rounds = 0;  // verification passes that had to raise a rate (midpoints, cross-block blends)
   double max_error = 0.0;      // metres, over every frame and midpoint, as the runtime decodes the file
+  uint32_t max_error_joint = 0;
+  MetricKind metric = MetricKind::Joint;  // the metric max_error was measured with
+  size_t metric_points = 0, search_points = 0;  // the metric's points (all joints), and those the search measures
+  // With a mesh: the largest skinned displacement of a vertex (linear blend skinning), over every frame and
+  // midpoint as the runtime decodes the file, and that vertex.
+  double mesh_max_error = 0.0;  // metres
+  uint32_t mesh_worst_vertex = 0;
 };
+
+// Compression's cost per frame grows with the sum over joints of their depth (joints from it to its root, itself
+// included): each joint's subtree is measured whenever one of its tracks is tried. A skeleton past this sum is
+// refused at once (Error) rather than run for hours. Real rigs are far below it (300 joints of depth 40 at most
+// make 12,000); a 65,535-joint fan makes 131,069 and compresses; chains longer than 2,828 joints are refused.
+// Below it a frame costs at most ~1.6 s of one core (docs/codec.md), and memory stays O(joints x frames).
+inline constexpr uint64_t kMaxDepthSum = 4'000'000;
 
 // Compresses the clip so that every joint's error (error.h) stays at or below its threshold at every frame
 // and halfway between frames, as the runtime decodes and interpolates it. That holds with the default
 // RotationFormat::DropLargest; with DropW a joint turned close to 180 degrees (W near 0) can exceed it, since
 // float32 cannot rebuild W there, and CompressStats::max_error reports by how much. Validates the clip first. Throws
-// Error on invalid input. Cost: roughly O(frames x joints x depth), in parallel over 16-frame blocks.
+// Error on invalid input (and a mesh that does not fit the skeleton). Cost: roughly O(frames x joints x depth x
+// points per joint), in parallel over 16-frame blocks; memory O(joints x (frames + 16 x threads) + mesh points).
 std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settings = {}, CompressStats* stats = nullptr);
 
 }  // namespace animz

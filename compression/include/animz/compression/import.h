@@ -3,6 +3,7 @@
 #pragma once
 
 #include <animz/compression/clip.h>
+#include <animz/compression/mesh.h>
 
 #include <array>
 #include <optional>
@@ -10,20 +11,6 @@
 #include <vector>
 
 namespace animz {
-
-// A skinned triangle mesh, in the skeleton's object space (metres), for the viewer and the mesh error metric.
-// It skins as glTF defines: v' = sum of weight * object(joint) * inverse_bind[joint] * v. When the file's rest pose
-// is its bind pose, the unskinned positions lie on the rest pose. When it is not (Castle Game Engine's characters
-// keep an animation pose in their nodes; a note says so), only a skinned pose places the mesh.
-struct SkinnedMesh {
-  std::vector<Vec3> positions;
-  std::vector<Vec3> normals;
-  std::vector<std::array<uint16_t, 4>> joints;  // skeleton joint indices
-  std::vector<std::array<float, 4>> weights;    // sum to 1
-  std::vector<uint32_t> indices;                // triangles
-  // Per skeleton joint, column-major 4x4: object space -> that joint's bind space. Identity for joints no skin uses.
-  std::vector<std::array<float, 16>> inverse_bind;
-};
 
 struct ImportOptions {
   // Resampling rate for glTF; 0 keeps each clip's own rate when its keyframes are uniformly spaced, else 30 Hz.
@@ -40,6 +27,7 @@ struct ImportOptions {
 struct Import {
   std::vector<Clip> clips;            // a glTF file gives one clip per animation (none when it has none)
   std::optional<SkinnedMesh> mesh;    // glTF only
+  Skeleton mesh_skeleton;             // the skeleton mesh's joint indices refer to (also when there are no clips)
   std::vector<std::string> notes;     // what the importer chose or ignored (the BVH unit, channels skipped, ...)
 };
 

@@ -1,0 +1,26 @@
+// animz compression: a skinned mesh, as importers produce it and as the mesh error metric (metric.h) reads it.
+#pragma once
+
+#include <animz/runtime/transform.h>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace animz {
+
+// A skinned triangle mesh, in the skeleton's object space (metres), for the viewer and the mesh error metric.
+// It skins as glTF defines: v' = sum of weight * object(joint) * inverse_bind[joint] * v. When the file's rest pose
+// is its bind pose, the unskinned positions lie on the rest pose. When it is not (Castle Game Engine's characters
+// keep an animation pose in their nodes; a note says so), only a skinned pose places the mesh.
+struct SkinnedMesh {
+  std::vector<Vec3> positions;
+  std::vector<Vec3> normals;
+  std::vector<std::array<uint16_t, 4>> joints;  // skeleton joint indices
+  std::vector<std::array<float, 4>> weights;    // in [0, 1]; importers make them sum to 1
+  std::vector<uint32_t> indices;                // triangles
+  // Per skeleton joint, column-major 4x4: object space -> that joint's bind space. Identity for joints no skin uses.
+  std::vector<std::array<float, 16>> inverse_bind;
+};
+
+}  // namespace animz

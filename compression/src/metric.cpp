@@ -1,0 +1,188 @@
+#include <animz/compression/metric.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "metric_eval.h"
+
+namespace animz {
+
+using codec::DTransform;
+
+const char* metric_name(MetricKind kind) {
+  switch (kind) {
+    case MetricKind::Auto: return "auto";
+    case MetricKind::Joint: return "joint";
+    case MetricKind::Vertex: return "vertex";
+    case MetricKind::Mesh: return "mesh";
+  }
+  return "?";
+}
+
+namespace {
+
+using Point = Metric::Point;
+
+void add_shell(std::vector<Point>& out, double dx, double dy, double dz) {
+  out.push_back({dx, 0, 0, 1});
+  out.push_back({0, dy, 0, 1});
+  out.push_back({0, 0, dz, 1});
+}
+
+// The rest pose's accumulated scale per joint, to turn object-space shell distances into joint-local ones.
+std::vector<qmath::DVec3> rest_scale(const Skeleton& s) {
+  std::vector<DTransform> object(s.joint_count());
+  codec::compose_all(s.parents, [&](uint32_t k) { return qmath::widen(s.rest[k]); }, object.data(), true);
+  std::vector<qmath::DVec3> out(object.size());
+  for (size_t j = 0; j < object.size(); ++j) out[j] = object[j].s;
+  return out;
+}
+
+double local_distance(double d, double scale) { return std::fabs(scale) > 1e-12 ? d / std::fabs(scale) : d; }
+
+// The search's subset of one joint's points: extreme along 26 directions (the cube's faces, edges and corners)
+// and the farthest from the joint, each with the joint's largest factor. |(A - B) p| is convex in p, so its
+// maximum over the points lies on their hull; these are hull points spread around it.
+void reduce(std::span<const Point> pts, std::vector<Point>& out) {
+  if (pts.size() <= 27) {
+    out.insert(out.end(), pts.begin(), pts.end());
+    return;
+  }
+  double factor = 0.0;
+  for (const Point& p : pts) factor = std::max(factor, p.factor);
+  std::vector<size_t> pick;
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz) {
+        if (!dx && !dy && !dz) continue;
+        size_t best = 0;
+        double top = -INFINITY;
+        for (size_t i = 0; i < pts.size(); ++i) {
+          const double d = dx * pts[i].x + dy * pts[i].y + dz * pts[i].z;
+          if (d > top) top = d, best = i;
+        }
+        pick.push_back(best);
+      }
+  size_t far = 0;
+  double top = -1.0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const double d = pts[i].x * pts[i].x + pts[i].y * pts[i].y + pts[i].z * pts[i].z;
+    if (d > top) top = d, far = i;
+  }
+  pick.push_back(far);
+  std::sort(pick.begin(), pick.end());
+  pick.erase(std::unique(pick.begin(), pick.end()), pick.end());
+  for (size_t i : pick) out.push_back({pts[i].x, pts[i].y, pts[i].z, factor});
+}
+
+}  // namespace
+
+void validate(const SkinnedMesh& m, const Skeleton& skeleton, const std::string& what) {
+  const uint32_t n = skeleton.joint_count();
+  const size_t v_count = m.positions.size();
+  if (m.inverse_bind.size() != n)
+    throw Error(what + ": the mesh has inverse bind matrices for " + std::to_string(m.inverse_bind.size()) +
+                " joints, the skeleton has " + std::to_string(n));
+  if (m.joints.size() != v_count || m.weights.size() != v_count)
+    throw Error(what + ": the mesh has " + std::to_string(v_count) + " positions but " +
+                std::to_string(m.joints.size()) + " joint and " + std::to_string(m.weights.size()) + " weight sets");
+  for (uint32_t j = 0; j < n; ++j)
+    for (float x : m.inverse_bind[j])
+      if (!std::isfinite(x))
+        throw Error(what + ": the inverse bind matrix of joint '" + skeleton.names[j] + "' is not finite");
+  for (size_t v = 0; v < v_count; ++v) {
+    const Vec3& p = m.positions[v];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      throw Error(what + ": vertex " + std::to_string(v) + " has a position that is not finite");
+    for (size_t i = 0; i < 4; ++i) {
+      const float w = m.weights[v][i];
+      if (!(w >= 0.0f && w <= 1.0001f))
+        throw Error(what + ": vertex " + std::to_string(v) + " has weight " + std::to_string(w) +
+                    " (weights must be in [0, 1])");
+      if (w > 0.0f && m.joints[v][i] >= n)
+        throw Error(what + ": vertex " + std::to_string(v) + " is skinned to joint " + std::to_string(m.joints[v][i]) +
+                    ", the skeleton has " + std::to_string(n) + " joints");
+    }
+  }
+}
+
+Metric::Metric(const Skeleton& skeleton, const std::vector<JointError>& settings, MetricKind kind,
+               const SkinnedMesh* mesh, const std::string& what) {
+  const uint32_t n = skeleton.joint_count();
+  if (settings.size() != n)
+    throw Error(what + ": " + std::to_string(settings.size()) + " joint error settings for " + std::to_string(n) +
+                " joints");
+  if (kind == MetricKind::Auto) kind = mesh ? MetricKind::Mesh : MetricKind::Joint;
+  if (kind == MetricKind::Mesh && !mesh) throw Error(what + ": the mesh metric needs a mesh");
+  kind_ = kind;
+  threshold_.resize(n);
+  for (uint32_t j = 0; j < n; ++j) threshold_[j] = settings[j].threshold;
+
+  std::vector<std::vector<Point>> per(n);
+  if (kind == MetricKind::Joint) {
+    for (uint32_t j = 0; j < n; ++j) {
+      const double d = settings[j].shell_distance;
+      add_shell(per[j], d, d, d);
+    }
+  } else {
+    const std::vector<qmath::DVec3> scale = rest_scale(skeleton);
+    for (uint32_t j = 0; j < n; ++j) {
+      const double d = settings[j].shell_distance;
+      if (kind == MetricKind::Vertex || settings[j].shell_distance == kHighAccuracyShellDistance)
+        add_shell(per[j], local_distance(d, scale[j].x), local_distance(d, scale[j].y), local_distance(d, scale[j].z));
+    }
+  }
+  if (kind == MetricKind::Mesh) {
+    const SkinnedMesh& m = *mesh;
+    validate(m, skeleton, what);
+    const size_t v_count = m.positions.size();
+    std::vector<std::vector<Point>> mesh_points(n);
+    for (size_t v = 0; v < v_count; ++v) {
+      const Vec3& p = m.positions[v];
+      double total = 0.0;
+      for (size_t i = 0; i < 4; ++i) total += m.weights[v][i];
+      // A vertex without weight skins to the origin in every pose: it never moves.
+      if (total == 0.0) continue;
+      for (size_t i = 0; i < 4; ++i) {
+        if (m.weights[v][i] == 0.0f) continue;
+        const auto& b = m.inverse_bind[m.joints[v][i]];
+        const double x = p.x, y = p.y, z = p.z;
+        mesh_points[m.joints[v][i]].push_back({b[0] * x + b[4] * y + b[8] * z + b[12],
+                                               b[1] * x + b[5] * y + b[9] * z + b[13],
+                                               b[2] * x + b[6] * y + b[10] * z + b[14], total});
+      }
+    }
+    for (uint32_t j = 0; j < n; ++j) {
+      std::vector<Point>& pts = mesh_points[j];
+      // One point per position (seams and shared corners repeat them), with the largest factor.
+      std::sort(pts.begin(), pts.end(), [](const Point& a, const Point& b) {
+        return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z != b.z ? a.z < b.z : a.factor > b.factor;
+      });
+      pts.erase(std::unique(pts.begin(), pts.end(),
+                            [](const Point& a, const Point& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }),
+                pts.end());
+      per[j].insert(per[j].end(), pts.begin(), pts.end());
+    }
+  }
+  for (uint32_t j = 0; j < n; ++j) {
+    all_.insert(all_.end(), per[j].begin(), per[j].end());
+    all_first_.push_back(all_.size());
+    reduce(per[j], search_);
+    search_first_.push_back(search_.size());
+  }
+}
+
+void Metric::pose_error(const Skeleton& skeleton, const Transform* raw_local, const Transform* lossy_local,
+                        double* errors) const {
+  const uint32_t n = skeleton.joint_count();
+  std::vector<DTransform> a(n), b(n);
+  codec::compose_all(skeleton.parents, [&](uint32_t k) { return qmath::widen(raw_local[k]); }, a.data(), true);
+  codec::compose_all(skeleton.parents, [&](uint32_t k) { return qmath::widen(lossy_local[k]); }, b.data(), true);
+  for (uint32_t j = 0; j < n; ++j) errors[j] = std::sqrt(codec::max_error_sq(a[j], b[j], points(j)));
+}
+
+double Metric::joint_error(uint32_t joint, const Transform& raw_object, const Transform& lossy_object) const {
+  return std::sqrt(codec::max_error_sq(qmath::widen(raw_object), qmath::widen(lossy_object), points(joint)));
+}
+
+}  // namespace animz
