@@ -17,6 +17,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <optional>
 #include <span>
 #include <sstream>
 #include <string>
@@ -206,8 +207,12 @@ std::vector<Result> run(const Options& o, Plan& plan, TaskPool& pool, Progress& 
     r.raw = clip.raw_bytes();
     try {
       o.error.apply(clip);
+      // The source's skinned mesh, when it has one, is what the error metric bounds (issue 10).
+      CompressSettings clip_settings = settings;
+      const std::optional<SkinnedMesh>& mesh = plan.imports[job.file].mesh;
+      if (mesh && mesh->inverse_bind.size() == clip.joint_count()) clip_settings.mesh = &*mesh;
       CompressStats stats;
-      const std::vector<std::byte> bytes = compress(clip, settings, &stats);
+      const std::vector<std::byte> bytes = compress(clip, clip_settings, &stats);
       if (job.output == "-") {
         std::cout.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
         std::cout.flush();

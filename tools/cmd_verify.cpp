@@ -1,6 +1,7 @@
 // animz verify: measures a compressed file against the clip it was made from, with the project's error metric
 // at every frame and halfway between frames, as a player would interpolate them.
 #include <animz/compression/error.h>
+#include <animz/compression/metric.h>
 #include <animz/compression/import.h>
 #include <animz/runtime/clip_sampler.h>
 
@@ -84,7 +85,7 @@ struct Verdict {
   float sample_rate = 0.0f;
   std::string bound;
   ErrorReport report;
-  std::string worst_joint, where;
+  std::string worst_joint, where, mesh_joint;
   double seconds = 0.0;
 };
 
@@ -175,7 +176,11 @@ Verdict verify_one(const Options& o, SourceCache& sources, const std::string& pa
   };
   const auto start = std::chrono::steady_clock::now();
   Verdict out;
-  out.report = measure_error(raw, lossy, true);
+  // The metric compress used: the source's skinned mesh when it has one (issue 10), else ACL's virtual vertices.
+  const SkinnedMesh* mesh =
+      imported->mesh && imported->mesh->inverse_bind.size() == raw.joint_count() ? &*imported->mesh : nullptr;
+  out.report = measure_error(raw, Metric(raw.skeleton, raw.joint_error, MetricKind::Auto, mesh, source), lossy, true, mesh);
+  if (mesh) out.mesh_joint = raw.skeleton.names[out.report.mesh_worst_joint];
   const ErrorReport& r = out.report;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -201,6 +206,10 @@ void print_text(const Verdict& d, const std::string& source) {
   std::printf("  bound          %s\n", d.bound.c_str());
   std::printf("  max error      %.5f mm\n", r.max * 1000.0);
   std::printf("  worst          joint '%s', t = %.4f s, %s\n", d.worst_joint.c_str(), r.worst_time, d.where.c_str());
+  std::printf("  metric         %s\n", metric_name(r.metric));
+  if (r.has_mesh)
+    std::printf("  mesh max       %.5f mm at vertex %u (joint '%s'), t = %.4f s\n", r.mesh_max * 1000.0,
+                r.mesh_worst_vertex, d.mesh_joint.c_str(), r.mesh_worst_time);
   std::printf("  p99            %.5f mm\n", r.p99 * 1000.0);
   std::printf("  within bound   %.3f%% of %llu joint-samples\n", r.pct_within,
               static_cast<unsigned long long>(r.joint_samples));
@@ -224,7 +233,10 @@ nlohmann::ordered_json to_json(const Verdict& d) {
           {"within_bound_percent", r.pct_within},
           {"joint_samples", r.joint_samples},
           {"measure_s", d.seconds},
-          {"bound_held", r.bound_held}};
+          {"bound_held", r.bound_held},
+          {"metric", metric_name(r.metric)},
+          {"mesh_max_mm", r.has_mesh ? r.mesh_max * 1000.0 : 0.0},
+          {"mesh_worst_vertex", r.mesh_worst_vertex}};
 }
 
 }  // namespace
