@@ -5,6 +5,10 @@
 #include <animz/compression/import.h>
 #include <animz/compression/metric.h>
 #include <animz/runtime/clip_sampler.h>
+#include <animz/runtime/matrix.h>
+
+#include <algorithm>
+#include <array>
 
 #include <cmath>
 #include <string>
@@ -76,4 +80,153 @@ TEST_CASE("hierarchy: a wide fan compresses within its bound") {
   const Clip fan = hierarchy_clip(4000, 3, false);
   const std::vector<std::byte> bytes = compress(fan);
   CHECK(decode_and_measure(fan, bytes, Metric(fan.skeleton, fan.joint_error)).bound_held);
+}
+
+namespace {
+
+// Independent of the metric's code: linear blend skinning with the runtime's float matrices (matrix.h).
+double skinned_displacement(const SkinnedMesh& mesh, const Skeleton& s, const Transform* raw, const Transform* lossy) {
+  const size_t n = s.joint_count();
+  std::vector<Mat4> a(n), b(n);
+  REQUIRE(local_to_object(std::span(raw, n), s.parents, a) == Status::Ok);
+  REQUIRE(local_to_object(std::span(lossy, n), s.parents, b) == Status::Ok);
+  auto apply = [](const float* m, const double* p, double* out) {  // column-major 4x4 times (p, 1)
+    for (int r = 0; r < 4; ++r) out[r] = m[r] * p[0] + m[4 + r] * p[1] + m[8 + r] * p[2] + m[12 + r] * p[3];
+  };
+  double worst = 0.0;
+  for (size_t v = 0; v < mesh.positions.size(); ++v) {
+    const double p[4] = {mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z, 1.0};
+    double pa[3] = {0, 0, 0}, pb[3] = {0, 0, 0};
+    for (size_t i = 0; i < 4; ++i) {
+      const double w = mesh.weights[v][i];
+      if (w == 0.0) continue;
+      const uint16_t j = mesh.joints[v][i];
+      double bind[4], x[4];
+      apply(mesh.inverse_bind[j].data(), p, bind);
+      apply(a[j].m, bind, x);
+      for (int r = 0; r < 3; ++r) pa[r] += w * x[r];
+      apply(b[j].m, bind, x);
+      for (int r = 0; r < 3; ++r) pb[r] += w * x[r];
+    }
+    worst = std::max(worst, std::sqrt((pa[0] - pb[0]) * (pa[0] - pb[0]) + (pa[1] - pb[1]) * (pa[1] - pb[1]) +
+                                      (pa[2] - pb[2]) * (pa[2] - pb[2])));
+  }
+  return worst;
+}
+
+// Largest independent skinned displacement over every frame and midpoint of the compressed clip.
+double max_skinned(const Clip& clip, const SkinnedMesh& mesh, const std::vector<std::byte>& bytes) {
+  ClipView view;
+  REQUIRE(ClipView::open(bytes, view) == Status::Ok);
+  ClipSampler sampler;
+  REQUIRE(sampler.init(view, {}, clip.skeleton.rest) == Status::Ok);
+  std::vector<Transform> raw(clip.joint_count()), lossy(clip.joint_count());
+  double worst = 0.0;
+  for (uint32_t step = 0; step + 1 < 2 * clip.frame_count; ++step) {
+    const double t = step * 0.5 / clip.sample_rate;
+    sample_local(clip, t, Wrap::Clamp, raw.data());
+    REQUIRE(sampler.sample(t, Looping::Clamp, Rounding::None, lossy) == Status::Ok);
+    worst = std::max(worst, skinned_displacement(mesh, clip.skeleton, raw.data(), lossy.data()));
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("mesh metric: bounds an independent skinning of a real character, which ACL metric does not") {
+  test::require_file(test::kKnight);
+  Import im = import_file(test::kKnight);
+  REQUIRE(im.mesh);
+  const Clip* clip = nullptr;
+  for (const Clip& c : im.clips)
+    if (c.name == "Damaged") clip = &c;
+  REQUIRE(clip);
+  CompressSettings mesh_settings;
+  mesh_settings.mesh = &*im.mesh;
+  CompressStats stats;
+  const std::vector<std::byte> bytes = compress(*clip, mesh_settings, &stats);
+  CHECK(stats.metric == MetricKind::Mesh);
+  const double mesh_max = max_skinned(*clip, *im.mesh, bytes);
+  CHECK(mesh_max <= 1e-4 * 1.0001);  // float32 skinning in the test adds ~1e-8 m of noise
+  CHECK(mesh_max == doctest::Approx(stats.mesh_max_error).epsilon(0.01));
+  // Without the mesh the same clip moves the helmet by millimetres: the test would fail if the metric were off.
+  CHECK(max_skinned(*clip, *im.mesh, compress(*clip)) > 1e-3);
+}
+
+TEST_CASE("mesh metric: a root scale of 0.01 (a centimetre rig) gives the same bound on the mesh") {
+  test::require_file(test::kKnight);
+  Import im = import_file(test::kKnight);
+  REQUIRE(im.mesh);
+  Clip clip = im.clips[0];
+  SkinnedMesh mesh = *im.mesh;
+  // Roots scaled by 0.01, every other translation by 100, and bind spaces scaled to match: the same world mesh.
+  auto centimetres = [&](uint32_t j, Transform& t) {
+    if (clip.skeleton.parents[j] < 0) {
+      t.scale = {t.scale.x * 0.01f, t.scale.y * 0.01f, t.scale.z * 0.01f};
+    } else {
+      t.translation = {t.translation.x * 100.0f, t.translation.y * 100.0f, t.translation.z * 100.0f};
+    }
+  };
+  for (uint32_t j = 0; j < clip.joint_count(); ++j) {
+    centimetres(j, clip.skeleton.rest[j]);
+    for (uint32_t f = 0; f < clip.frame_count; ++f) centimetres(j, clip.at(f, j));
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 3; ++r) mesh.inverse_bind[j][size_t(c * 4 + r)] *= 100.0f;
+  }
+  CompressSettings s;
+  s.mesh = &mesh;
+  CHECK(max_skinned(clip, mesh, compress(clip, s)) <= 1e-4 * 1.0001);
+  // ACL's metric at its 3 cm shell in centimetre units is a 0.3 mm shell: far over on the mesh.
+  CHECK(max_skinned(clip, mesh, compress(clip)) > 1e-3);
+}
+
+TEST_CASE("mesh metric: weights not summing to 1, unweighted vertices, a joint that skins nothing, bad meshes") {
+  Skeleton s;
+  s.names = {"root", "arm", "unused"};
+  s.parents = {-1, 0, 0};
+  s.rest = {Transform{}, {{0, 0, 0, 1}, {1, 0, 0}, {1, 1, 1}}, Transform{}};
+  SkinnedMesh m;
+  const std::array<float, 16> identity{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  m.inverse_bind = {identity, identity, identity};
+  m.positions = {{2, 0, 0}, {0, 5, 0}, {7, 7, 7}};
+  m.joints = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 0, 0}};
+  m.weights = {{0.75f, 0.75f, 0, 0}, {0.25f, 0.25f, 0, 0}, {0, 0, 0, 0}};  // sums 1.5, 0.5 and 0 (unweighted)
+  const std::vector<JointError> settings = default_joint_error(s);
+  const Metric metric(s, settings, MetricKind::Auto, &m);
+  CHECK(metric.kind() == MetricKind::Mesh);
+  CHECK(metric.points(2).empty());         // skins nothing
+  CHECK(metric.points(0).size() == 2);     // the unweighted vertex adds no point
+  CHECK(metric.points(1)[0].factor == doctest::Approx(0.5));
+  // A rotation of the arm: the metric bounds the true skinned displacement of every vertex.
+  Transform raw[3] = {Transform{}, s.rest[1], Transform{}}, lossy[3] = {raw[0], raw[1], raw[2]};
+  lossy[1].rotation = {0, 0, std::sin(0.001f), std::cos(0.001f)};
+  double errors[3];
+  metric.pose_error(s, raw, lossy, errors);
+  const double truth = skinned_displacement(m, s, raw, lossy);
+  CHECK(truth > 0.0);
+  CHECK(std::max({errors[0], errors[1], errors[2]}) >= truth * 0.9999);
+  CHECK(errors[2] == 0.0);
+
+  auto refused = [&](SkinnedMesh bad, const char* words) {
+    try {
+      (void)Metric(s, settings, MetricKind::Mesh, &bad, "bad.glb");
+      return false;
+    } catch (const Error& e) {
+      INFO(e.what());
+      return std::string(e.what()).find("bad.glb") != std::string::npos &&
+             std::string(e.what()).find(words) != std::string::npos;
+    }
+  };
+  SkinnedMesh bad = m;
+  bad.inverse_bind.pop_back();
+  CHECK(refused(bad, "inverse bind"));
+  bad = m;
+  bad.positions[1].y = NAN;
+  CHECK(refused(bad, "not finite"));
+  bad = m;
+  bad.weights[0][0] = 1.5f;
+  CHECK(refused(bad, "weight"));
+  bad = m;
+  bad.joints[0][0] = 9;
+  CHECK(refused(bad, "joint 9"));
 }
