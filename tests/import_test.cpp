@@ -2,6 +2,7 @@
 // on small glTF files with known keyframes, and on bad input of every kind.
 #include <animz/compression/import.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 #include <algorithm>
 #include <array>
@@ -965,6 +966,133 @@ TEST_CASE("import glTF: bad input gives a clear error") {
   check_error(dir.write("truncated.glb", whole.substr(0, whole.size() / 2)), {"not a valid glTF"});
   check_error(dir.write("garbage.glb", std::string("glTF\x02\x00\x00\x00\xff\xff\xff\xff garbage", 20)),
               {"not a valid glTF"});
+}
+
+TEST_CASE("import glTF: external files stay inside the glTF's folder or one the caller names") {
+  TempDir dir;
+  const Synthetic syn;
+  Builder b;
+  const std::string body = syn.body(b);
+  fs::create_directories(dir.path / "assets" / "model");
+  dir.write("outside.bin", b.bin);             // a real buffer, one folder above the glTF
+  dir.write("assets/model/inside.bin", b.bin);
+  const std::string model = (dir.path / "assets" / "model").string();
+  auto gltf = [&](const std::string& name, const std::string& uri) {
+    return dir.write("assets/model/" + name, b.json(body, uri));
+  };
+  CHECK(import_error(gltf("inside.gltf", "inside.bin")).empty());
+  CHECK(import_error(gltf("dotted.gltf", "./../model/inside.bin")).empty());  // ".." that stays inside
+
+  // The reproducer: a buffer uri climbing to /etc/hostname was resolved and read.
+  for (const auto& [name, uri] : std::vector<std::pair<std::string, std::string>>{
+           {"etc.gltf", "../../../../../../etc/hostname"},
+           {"encoded.gltf", "%2e%2e/%2e%2e/outside.bin"},  // tinygltf URL-decodes URIs
+           {"parent.gltf", "../../outside.bin"}}) {
+    const std::string path = gltf(name, uri);
+    CAPTURE(uri);
+    const std::string message = import_error(path);
+    CHECK(message.find(path + ": external file") == 0);
+    CHECK(message.find("is outside the glTF's folder " + fs::weakly_canonical(model).string()) != std::string::npos);
+    CHECK(message.find('\n') == std::string::npos);
+  }
+  // tinygltf joins an absolute URI to the glTF's folder: /etc/hostname is looked for inside it, not read.
+  const std::string absolute = import_error(gltf("absolute.gltf", "/etc/hostname"));
+  CHECK(absolute.find("File not found : /etc/hostname") != std::string::npos);
+  CHECK(absolute.find('\n') == std::string::npos);
+  // A symlink inside the folder that leads out of it is outside too.
+  fs::create_symlink(dir.path / "outside.bin", dir.path / "assets/model/link.bin");
+  CHECK(import_error(gltf("link.gltf", "link.bin")).find("is outside the glTF's folder") != std::string::npos);
+
+  // A folder the caller names is allowed, and only that one.
+  ImportOptions allow;
+  allow.resource_folders = {dir.path.string()};
+  const Import ok = import_file(gltf("allowed.gltf", "../../outside.bin"), allow);
+  CHECK(ok.clips.size() == 4);
+  ImportOptions other;
+  other.resource_folders = {(dir.path / "assets").string()};
+  CHECK_THROWS_AS(import_file(gltf("other.gltf", "../../outside.bin"), other), Error);
+
+  // Not a regular file: refused by the one reader, never blocked on.
+  REQUIRE(::mkfifo((dir.path / "assets/model/fifo.bin").c_str(), 0600) == 0);
+  CHECK(import_error(gltf("fifo.gltf", "fifo.bin")).find("not a valid glTF") != std::string::npos);
+  CHECK(import_error("/dev/zero").find("unknown file type") != std::string::npos);
+  const std::string fifo_gltf = (dir.path / "assets/model/pipe.gltf").string();
+  REQUIRE(::mkfifo(fifo_gltf.c_str(), 0600) == 0);
+  CHECK(import_error(fifo_gltf).find(fifo_gltf + ": is a FIFO (named pipe), not a regular file") == 0);
+}
+
+TEST_CASE("import glTF: loader errors are one line of bounded length, whatever the data URI") {
+  TempDir dir;
+  const Synthetic syn;
+  Builder b;
+  const std::string body = syn.body(b);
+  const std::string big(300000, 'A');  // a 300 KB payload the loader's messages used to echo whole
+  const std::string good = b.json(body, "data:application/octet-stream;base64," + base64(b.bin));
+  auto edit = [&](std::string json, const std::string& from, const std::string& to) {
+    const size_t at = json.find(from);
+    REQUIRE(at != std::string::npos);
+    return json.replace(at, from.size(), to);
+  };
+  const std::string uri = "data:application/octet-stream;base64," + base64(b.bin);
+  const std::vector<std::string> bad = {
+      edit(good, uri, "data:application/octet-stream;base64," + big + "!!"),     // not base64
+      edit(good, uri, "data:application/octet-stream;base64," + big),            // wrong byteLength
+      edit(good, uri, "data:text/weird;base64," + big),                          // unknown media type
+      edit(good, "\"buffers\"", "\"buffers\":[{\"uri\":\"data:," + big + "\"}],\"x\""),  // no byteLength
+      good.substr(0, good.size() / 2) + big,                                     // truncated JSON
+  };
+  for (size_t i = 0; i < bad.size(); ++i) {
+    CAPTURE(i);
+    const std::string path = dir.write("bad" + std::to_string(i) + ".gltf", bad[i]);
+    const std::string message = import_error(path);
+    CHECK(message.find(path + ": ") == 0);
+    CHECK(message.find('\n') == std::string::npos);
+    CHECK(message.size() < path.size() + 400);
+  }
+}
+
+TEST_CASE("sample rates and durations outside sane bounds: one clear message from every importer") {
+  TempDir dir;
+  // glTF keys 1e30 s apart (1e-30 Hz) used to import, and then play for 1e30 s.
+  Synthetic slow;
+  slow.uniform_times = {0.0f, 1e30f, 2e30f, 3e30f};
+  Builder b;
+  const std::string body = slow.body(b);
+  const std::string path = dir.write("slow.gltf", b.json(body, "data:application/octet-stream;base64," + base64(b.bin)));
+  check_error(path, {"keyframes from 0 s to", "more than the limit of 86400 s (one day)"});
+  ImportOptions fast;
+  fast.sample_rate = 1e6f;
+  Builder b2;
+  const std::string body2 = Synthetic().body(b2);
+  const std::string ok = dir.write("ok.gltf", b2.json(body2, "data:application/octet-stream;base64," + base64(b2.bin)));
+  try {
+    import_file(ok, fast);
+    FAIL("a 1 MHz resampling rate was accepted");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()).find("sample rate 1e+06 Hz is outside [1e-05, 10000] Hz") != std::string::npos);
+  }
+
+  // ACL sjson: 1e+300 was "not positive"; 1e-30 was accepted.
+  const std::string bones = "bones = [ { name = \"a\" parent = \"\" } ]\n";
+  for (const char* rate : {"1e+300", "1e-30", "-5"}) {
+    CAPTURE(rate);
+    check_error(dir.write(std::string("rate") + rate + ".acl.sjson",
+                          "version = 5\nclip = { num_samples = 2 sample_rate = " + std::string(rate) + " }\n" + bones),
+                {":2:", "is outside [1e-05, 10000] Hz"});
+  }
+  // No sample data at all: num_samples is bounded before a rest pose is repeated for it.
+  check_error(dir.write("unbacked.acl.sjson", "version = 5\nclip = { num_samples = 8000000 sample_rate = 100 }\n" + bones),
+              {":2:", "num_samples = 8000000 x 1 bones with no sample data", "more than the limit of 1048576"});
+  check_error(dir.write("long.acl.sjson", "version = 5\nclip = { num_samples = 1000000 sample_rate = 1 }\n" + bones),
+              {"a duration of 999999 s is more than the limit of 86400 s"});
+
+  // BVH: a frame time of 1e30 s (1e-30 Hz), and a day and more of frames.
+  const std::string hierarchy = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\n";
+  check_error(dir.write("slow.bvh", hierarchy + "MOTION\nFrames: 2\nFrame Time: 1e30\n0\n0\n"),
+              {":13:", "Frame Time: 1e+30 s: sample rate 1e-30 Hz is outside [1e-05, 10000] Hz"});
+  std::string day = hierarchy + "MOTION\nFrames: 90000\nFrame Time: 1\n";
+  for (int i = 0; i < 90000; ++i) day += "0\n";
+  check_error(dir.write("day.bvh", day), {"Frames: 90000 at Frame Time: 1 s", "more than the limit of 86400 s"});
 }
 
 TEST_CASE("import BVH: bad input gives a clear error") {

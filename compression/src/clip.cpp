@@ -2,6 +2,7 @@
 #include <animz/runtime/format.h>
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <unordered_set>
 
@@ -46,6 +47,26 @@ std::string where(const std::string& what, const Skeleton& s, size_t joint) {
 
 }  // namespace
 
+namespace {
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+}  // namespace
+
+std::string sample_rate_problem(double rate) {
+  if (rate >= kMinSampleRate && rate <= kMaxSampleRate) return {};
+  return "sample rate " + short_number(rate) + " Hz is outside [" + short_number(kMinSampleRate) + ", " +
+         short_number(kMaxSampleRate) + "] Hz";
+}
+
+std::string duration_problem(double seconds) {
+  if (seconds <= kMaxDuration) return {};
+  return "a duration of " + short_number(seconds) + " s is more than the limit of " + short_number(kMaxDuration) +
+         " s (one day)";
+}
+
 void validate(const Skeleton& s, const std::string& what) {
   const size_t n = s.names.size();
   if (n == 0) throw Error(what + ": the skeleton has no joints");
@@ -67,9 +88,10 @@ void validate(const Skeleton& s, const std::string& what) {
 void validate(const Clip& clip, const std::string& what) {
   validate(clip.skeleton, what);
   const uint32_t n = clip.joint_count();
-  if (!(clip.sample_rate > 0.0f) || !std::isfinite(clip.sample_rate))
-    throw Error(what + ": sample rate " + std::to_string(clip.sample_rate) + " is not positive and finite");
+  if (const std::string why = sample_rate_problem(clip.sample_rate); !why.empty()) throw Error(what + ": " + why);
   if (clip.frame_count == 0) throw Error(what + ": the clip has no frames");
+  if (const std::string why = duration_problem(double(clip.frame_count - 1) / clip.sample_rate); !why.empty())
+    throw Error(what + ": " + why);
   if (clip.samples.size() != size_t(clip.frame_count) * n)
     throw Error(what + ": " + std::to_string(clip.samples.size()) + " samples, expected frames x joints = " +
                 std::to_string(size_t(clip.frame_count) * n));

@@ -22,7 +22,8 @@ namespace animz {
 namespace {
 
 constexpr double kCentimetre = 0.01;
-constexpr uint64_t kMaxSamples = uint64_t(1) << 26;  // frames x bones, for clips whose tracks are all absent
+constexpr uint64_t kMaxSamples = uint64_t(1) << 26;  // frames x bones (2.5 GiB of samples at most)
+constexpr uint64_t kMaxUnbackedSamples = uint64_t(1) << 20;  // the same when no track holds data (40 MiB)
 constexpr int kMaxDepth = 64;  // nesting of skipped values
 
 // Whole numbers in full (a count of 1000000000000 reads better than 1e+12), others to 10 digits.
@@ -303,6 +304,15 @@ class SjsonReader {
       check_count(t, t.scales, 3, t.scales_line, "scales");
     }
 
+    // With sample data, check_count has tied num_samples to what the file holds; without any, nothing backs it:
+    // a few bytes must not allocate gigabytes of rest poses.
+    const bool backed = std::any_of(tracks_.begin(), tracks_.end(), [](const Track& t) {
+      return !t.rotations.empty() || !t.translations.empty() || !t.scales.empty();
+    });
+    if (!backed && num_samples_ * n > kMaxUnbackedSamples)
+      in_.fail(num_samples_line_, "num_samples = " + std::to_string(num_samples_) + " x " + std::to_string(n) +
+                                      " bones with no sample data in the file is more than the limit of " +
+                                      std::to_string(kMaxUnbackedSamples) + " samples");
     clip.samples.resize(num_samples_ * n);
     for (size_t j = 0; j < n; ++j) {
       const Track* t = track_of[j];
@@ -434,8 +444,8 @@ class SjsonReader {
         have_samples = true;
       } else if (key.text == "sample_rate") {
         sample_rate_ = number("clip sample_rate");
-        if (!(sample_rate_ > 0.0) || !std::isfinite(float(sample_rate_)))
-          in_.fail(key.line, "sample_rate = " + num(sample_rate_) + " is not positive");
+        if (const std::string why = sample_rate_problem(sample_rate_); !why.empty())
+          in_.fail(key.line, "sample_rate = " + num(sample_rate_) + ": " + why);
         have_rate = true;
       } else if (key.text == "is_binary_exact") {
         binary_exact_ = boolean("is_binary_exact");

@@ -313,8 +313,11 @@ Import import_bvh(const std::string& path, const ImportOptions& options) {
     in.fail(frames_line, "Frames: " + num(frames_value) + " x " + std::to_string(h.joints.size()) +
                              " joints is more than the limit of " + std::to_string(kMaxSamples) + " samples");
   const uint64_t frame_count = uint64_t(frames_value);
-  if (!(frame_time >= 1e-6) || !std::isfinite(float(1.0 / frame_time)))
-    in.fail(time_line, "Frame Time: " + num(frame_time) + " s is not a plausible positive frame time");
+  if (!(frame_time > 0.0)) in.fail(time_line, "Frame Time: " + num(frame_time) + " s is not a positive frame time");
+  if (const std::string why = sample_rate_problem(1.0 / frame_time); !why.empty())
+    in.fail(time_line, "Frame Time: " + num(frame_time) + " s: " + why);
+  if (const std::string why = duration_problem((frames_value - 1.0) * frame_time); !why.empty())
+    in.fail(time_line, "Frames: " + num(frames_value) + " at Frame Time: " + num(frame_time) + " s: " + why);
 
   Import out;
   double unit = options.bvh_unit;

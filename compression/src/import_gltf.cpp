@@ -3,6 +3,8 @@
 // viewer and the mesh error metric. Every index and byte range in the file is checked before it is used.
 #include <animz/compression/import.h>
 
+#include "file_io.h"
+
 #include <tiny_gltf.h>
 
 #include <glm/glm.hpp>
@@ -101,6 +103,92 @@ double load_component(const unsigned char* p, int component_type, bool normalize
     }
   }
 }
+
+// One line of at most kMaxMessage characters from a loader's message: newlines joined with "; ", a data URI
+// cut to its media type and length (tinygltf echoes whole base64 payloads), the rest cut with "...".
+constexpr size_t kMaxMessage = 300;
+std::string one_line(const std::string& text) {
+  std::string out;
+  for (size_t i = 0; i < text.size() && out.size() <= kMaxMessage;) {
+    if (text.compare(i, 5, "data:") == 0) {
+      size_t end = i;
+      while (end < text.size() && text[end] != ' ' && text[end] != '\'' && text[end] != '"' && text[end] != '\n') ++end;
+      const size_t comma = text.find(',', i);
+      const std::string media = text.substr(i, std::min(comma < end ? comma : end, i + 60) - i);
+      out += media + ",<" + std::to_string(end - i) + " characters>";
+      i = end;
+      continue;
+    }
+    const char c = text[i++];
+    if (c == '\n' || c == '\r') {
+      while (!out.empty() && out.back() == ' ') out.pop_back();
+      if (!out.empty() && i < text.size() && out.back() != ';') out += "; ";
+    } else {
+      out += (static_cast<unsigned char>(c) < 0x20 ? ' ' : c);
+    }
+  }
+  while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
+  if (out.size() > kMaxMessage) out = out.substr(0, kMaxMessage) + "...";
+  return out;
+}
+
+// tinygltf's file access for external buffers and images: only files inside the glTF's own folder or a folder
+// the caller names (ImportOptions::resource_folders), after resolving "..", and symlinks; regular files only,
+// read by the one bounded reader. A refused URI is remembered for one clear message.
+class ExternalFiles {
+ public:
+  ExternalFiles(const std::string& gltf, const std::vector<std::string>& extra) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path folder = fs::path(gltf).has_parent_path() ? fs::path(gltf).parent_path() : fs::path(".");
+    base_ = folder.string();
+    add_root(folder);
+    for (const std::string& f : extra) add_root(f);
+  }
+  const std::string& base() const { return base_; }
+  const std::string& refused() const { return refused_; }
+
+  static bool exists(const std::string& path, void* self) { return static_cast<ExternalFiles*>(self)->allowed(path); }
+  static std::string expand(const std::string& path, void*) { return path; }  // no ~ or $VAR expansion
+  static bool read(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* self) {
+    if (!static_cast<ExternalFiles*>(self)->allowed(path)) return false;
+    try {
+      const std::string bytes = read_text_file(path);
+      out->assign(bytes.begin(), bytes.end());
+      return true;
+    } catch (const Error& e) {
+      if (err) *err = e.what();
+      return false;
+    }
+  }
+  static bool write(std::string*, const std::string&, const std::vector<unsigned char>&, void*) { return false; }
+
+ private:
+  bool allowed(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path real = fs::weakly_canonical(fs::path(path), ec).lexically_normal();
+    if (ec) return false;
+    for (const fs::path& root : roots_) {
+      const auto [r, p] = std::mismatch(root.begin(), root.end(), real.begin(), real.end());
+      if (r == root.end()) return fs::exists(real, ec);
+    }
+    if (refused_.empty() && fs::exists(real, ec))  // (tinygltf also tries the URI against the working folder)
+      refused_ = "external file '" + one_line(path) + "' is outside the glTF's folder " + roots_[0].string() +
+                 " (resolved to " + one_line(real.string()) + "): refused";
+    return false;
+  }
+
+  void add_root(const std::filesystem::path& folder) {
+    std::error_code ec;
+    std::filesystem::path root = std::filesystem::weakly_canonical(folder, ec).lexically_normal();
+    if (root.filename().empty() && root.has_parent_path() && root != root.root_path()) root = root.parent_path();
+    roots_.push_back(root);  // "a/b/" -> "a/b": no empty last component to match
+  }
+
+  std::string base_, refused_;
+  std::vector<std::filesystem::path> roots_;
+};
 
 class Gltf {
  public:
@@ -529,15 +617,21 @@ class Importer {
       note(label + " animates no joint of the skeleton: one frame of the rest pose");
     }
     double rate = options_.sample_rate;
-    if (rate < 0.0 || !std::isfinite(rate)) fail("ImportOptions::sample_rate " + num(rate) + " is not a rate");
+    if (rate != 0.0)
+      if (const std::string why = sample_rate_problem(rate); !why.empty()) fail("ImportOptions::sample_rate: " + why);
+    if (const std::string why = duration_problem(t1 - t0); !why.empty())
+      fail(label + ": keyframes from " + num(t0) + " s to " + num(t1) + " s: " + why);
     if (rate == 0.0) {
       const double dt = all.empty() ? 0.0 : uniform_spacing(all);
       rate = dt > 0.0 ? 1.0 / dt : kDefaultRate;
       if (rate >= 1.0 && std::fabs(rate - std::round(rate)) <= 1e-3) rate = std::round(rate);
-      if (dt > 0.0)
+      if (dt > 0.0) {
+        if (const std::string why = sample_rate_problem(rate); !why.empty())
+          fail(label + ": keyframes " + num(dt) + " s apart: " + why);
         note(label + ": " + num(rate) + " Hz, the spacing of its keyframes");
-      else if (t1 > t0)
+      } else if (t1 > t0) {
         note(label + ": keyframes not uniformly spaced, resampled at " + num(rate) + " Hz");
+      }
     }
     if (t0 != 0.0) note(label + " starts at " + num(t0) + " s; its first frame is there");
     const double frames = std::round((t1 - t0) * rate) + 1.0;
@@ -927,35 +1021,36 @@ class Importer {
 }  // namespace
 
 Import import_gltf(const std::string& path, const ImportOptions& options) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": cannot open: not a readable file");
-  char magic[4] = {};
-  {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw Error(path + ": cannot open");
-    f.read(magic, 4);
-  }
-  const bool binary = std::memcmp(magic, "glTF", 4) == 0;
-  tinygltf::Model model;
+  // Read by the one bounded reader (a regular file, at most 2 GiB: tinygltf takes an unsigned int length).
+  const std::string text = read_text_file(path);
+  const bool binary = text.size() >= 4 && std::memcmp(text.data(), "glTF", 4) == 0;
+  ExternalFiles files(path, options.resource_folders);
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(skip_image, nullptr);
+  loader.SetFsCallbacks({&ExternalFiles::exists, &ExternalFiles::expand, &ExternalFiles::read,
+                         &ExternalFiles::write, &files});
+  tinygltf::Model model;
   std::string err, warn;
   try {
-    const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                           : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    const auto* bytes = reinterpret_cast<const unsigned char*>(text.data());
+    const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes, unsigned(text.size()), files.base())
+                           : loader.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()),
+                                                        files.base());
     if (!ok) {
-      while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
-      throw Error(path + ": not a valid glTF file: " + (err.empty() ? std::string("the loader gives no reason") : err));
+      if (!files.refused().empty()) throw Error(path + ": " + files.refused());
+      throw Error(path + ": not a valid glTF file: " +
+                  (err.empty() ? std::string("the loader gives no reason") : one_line(err)));
     }
     Import out = Importer(path, model, options).run();
     std::istringstream lines(warn);
     for (std::string line; std::getline(lines, line);)
-      if (!line.empty()) out.notes.push_back(path + ": glTF loader: " + line);
+      if (!line.empty()) out.notes.push_back(path + ": glTF loader: " + one_line(line));
+    if (!files.refused().empty()) out.notes.push_back(path + ": " + files.refused());
     return out;
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
-    throw Error(path + ": glTF: " + e.what());
+    throw Error(path + ": glTF: " + one_line(e.what()));
   }
 }
 

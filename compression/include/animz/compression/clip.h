@@ -60,8 +60,22 @@ struct Clip {
 // Throws Error naming any high_accuracy joint the skeleton lacks.
 std::vector<JointError> default_joint_error(const Skeleton& skeleton, const std::vector<std::string>& high_accuracy = {});
 
-// Checks the skeleton (parents before children, no cycles, unique names, finite unit rest rotations) and every
-// sample (finite, unit quaternions within 1e-3). Throws Error naming `what` (a file or clip), the joint and frame.
+// The sample rates and durations every importer and validate(Clip) accept: a rate within [kMinSampleRate,
+// kMaxSampleRate] Hz and at most kMaxDuration seconds from the first frame to the last (one day). A glTF at
+// 1e-30 Hz would otherwise play for 1e30 s. The lowest rate is about one frame per day: two keyframes 2000 s
+// apart stay two frames.
+inline constexpr double kMinSampleRate = 1e-5;
+inline constexpr double kMaxSampleRate = 1e4;
+inline constexpr double kMaxDuration = 86400.0;
+
+// Empty when rate (Hz) is within bounds, else the reason, e.g. "sample rate 1e-30 Hz is outside [0.001, 10000] Hz".
+std::string sample_rate_problem(double rate);
+// Empty when seconds is at most kMaxDuration, else "a duration of 1e+30 s is more than the limit of 86400 s (one day)".
+std::string duration_problem(double seconds);
+
+// Checks the skeleton (parents before children, no cycles, unique names, finite unit rest rotations), the rate
+// and duration (sample_rate_problem, duration_problem) and every sample (finite, unit quaternions within
+// format::kUnitTolerance). Throws Error naming `what` (a file or clip), the joint and frame.
 void validate(const Clip& clip, const std::string& what);
 void validate(const Skeleton& skeleton, const std::string& what);
 

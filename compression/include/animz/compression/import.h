@@ -22,6 +22,9 @@ struct ImportOptions {
   float bvh_unit = 0.0f;
   // Joint names whose shell distance becomes 1 m.
   std::vector<std::string> high_accuracy;
+  // Folders besides the glTF's own from which its external buffers and images may be read. A URI that resolves
+  // (after "..", and symlinks) anywhere else is refused, so a file cannot make the importer read, say, /etc.
+  std::vector<std::string> resource_folders;
 };
 
 struct Import {
