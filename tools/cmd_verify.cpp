@@ -27,25 +27,24 @@ bool matches(const Clip& c, const ClipView& v) {
   return c.joint_count() == v.joint_count() && c.frame_count == v.frame_count();
 }
 
-// Index of the clip of `imported` that fits the file, or -1: the one named `wanted`; else, of the clips with
-// the file's joint and frame counts, the one `animz compress` would have named this file after (glTF clips
-// of one character often share their frame counts), else the first.
-int pick(const Import& imported, const ClipView& v, const std::string& wanted, const std::string& source,
+// Index of the clip of `imported` that fits the file, or -1. The candidates are the clips --clip selects (all
+// without it); of those with the file's joint and frame counts, the one `animz compress` would have named this
+// file after (glTF clips of one character often share their frame counts), else the first. A --clip that
+// selects clips none of which fits gives its first, so the mismatch is reported by name.
+int pick(const Import& imported, const ClipView& v, const std::vector<std::string>& wanted, const std::string& source,
          const std::string& file) {
-  int first = -1;
+  int first = -1, first_selected = -1;
+  const std::string stem = file_stem(file);
   for (size_t i = 0; i < imported.clips.size(); ++i) {
     const Clip& c = imported.clips[i];
-    if (!wanted.empty()) {
-      if (c.name == wanted) return int(i);
-      continue;
-    }
+    if (!clip_selected(c.name, wanted)) continue;
+    if (first_selected < 0) first_selected = int(i);
     if (!matches(c, v)) continue;
     // The names compress gives ({name}, {stem}_{clip}, {clip}: naming.h) point at this clip.
-    const std::string stem = file_stem(file);
     if (stem == sanitize(file_stem(source) + "_" + c.name) || stem == sanitize(c.name)) return int(i);
     if (first < 0) first = int(i);
   }
-  return first;
+  return first >= 0 || wanted.empty() ? first : first_selected;
 }
 
 std::string describe_bound(const Clip& clip) {
@@ -73,7 +72,8 @@ std::string describe_bound(const Clip& clip) {
 
 struct Options {
   std::vector<std::string> files;
-  std::string clip_name, json;
+  std::vector<std::string> clips;
+  std::string json;
   ErrorOptions error;
   ImportOptions import;
 };
@@ -119,15 +119,15 @@ Verdict verify_one(const Options& o, SourceCache& sources, const std::string& pa
   const ClipView& v = file->view;
   const std::string& source = sources.path();
   Import* imported = &sources.get(sources.own_rate());
-  int index = pick(*imported, v, o.clip_name, source, file->path);
+  int index = pick(*imported, v, o.clips, source, file->path);
   // A glTF clip compressed at another rate than its own imports with other frame counts: try FILE's rate.
   if ((index < 0 || !matches(imported->clips[size_t(index)], v)) && sources.own_rate() == 0.0f &&
       (ends_with_ci(source, ".gltf") || ends_with_ci(source, ".glb"))) {
     imported = &sources.get(v.sample_rate());
-    index = pick(*imported, v, o.clip_name, source, file->path);
+    index = pick(*imported, v, o.clips, source, file->path);
   }
   if (index < 0) {
-    if (!o.clip_name.empty()) throw Error(source + ": no clip named '" + o.clip_name + "'");
+    if (!o.clips.empty()) throw Error(source + ": no clip matches --clip " + o.clips[0]);
     throw Error(source + ": no clip has the " + std::to_string(v.joint_count()) + " joints and " +
                 std::to_string(v.frame_count()) + " frames of " + file->path);
   }
@@ -243,8 +243,9 @@ nlohmann::ordered_json to_json(const Verdict& d) {
 
 int cmd_verify(std::span<const std::string> args) {
   Parser p("verify", "SOURCE FILE... [options]",
-           "Imports SOURCE, the file each FILE was compressed from, and takes its clip --clip NAME, or else the\n"
-           "one with FILE's joint and frame counts (preferring the clip FILE is named after, <stem>_<clip>.animz).\n"
+           "Imports SOURCE, the file each FILE was compressed from, and takes, of its clips (those --clip names\n"
+           "or matches, if given) with FILE's joint and frame counts, the one FILE is named after\n"
+           "(<stem>_<clip>.animz), else the first.\n"
            "Decodes FILE and measures the error of every joint at every frame and halfway between frames: max,\n"
            "99th percentile, the share within the bound, and where the worst error is (all in mm). Joints are\n"
            "matched by name when FILE embeds its skeleton. Exits 0 when the bound held for every FILE, 3 when it\n"
@@ -252,7 +253,8 @@ int cmd_verify(std::span<const std::string> args) {
   Options o;
   p.positional("SOURCE FILE...", "the source clip file, then the .animz files", &o.files, 2);
   o.error.add_to(p);
-  p.text("--clip", "NAME", "the clip of a multi-clip glTF SOURCE (default: the one that fits)", &o.clip_name);
+  p.option("--clip", "NAME|GLOB", "choose among these clips of SOURCE (repeatable; default: the one that fits)",
+           [&o](const std::string& v) { o.clips.push_back(v); });
   p.number("--sample-rate", "HZ", "a rate in Hz", "resample a glTF SOURCE at HZ (default: FILE's rate if needed)",
            &o.import.sample_rate, Positive);
   p.number("--bvh-unit", "M", "a length in metres", "metres per BVH unit (default: guessed from the height)",
