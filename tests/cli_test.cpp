@@ -622,6 +622,20 @@ TEST_CASE("a library in one command: folder and glob inputs, --clip, -j 1 and -j
     CHECK(vd["files"][i]["bound_held"] == true);
   }
 
+  // The file knows its clip (format v2): renamed, it is still verified against that clip, and decompressed to
+  // glTF it keeps the clip's name and its place on the source's timeline.
+  const animz::Clip& last = knight.clips.back();
+  fs::copy_file(args[2 + knight.clips.size() - 1], s.dir / "renamed.animz");
+  Run renamed = run_animz(s, {"verify", s / "lib/knight.gltf", s / "renamed.animz", "--json", "-"});
+  REQUIRE(renamed.code == 0);
+  CHECK(nlohmann::json::parse(renamed.out)["files"][0]["clip"] == last.name);
+  REQUIRE(run_animz(s, {"decompress", s / "renamed.animz", "-o", s / "renamed.gltf"}).code == 0);
+  const animz::Import back = animz::import_file(s / "renamed.gltf");
+  REQUIRE(back.clips.size() == 1);
+  CHECK(back.clips[0].name == last.name);
+  CHECK(back.clips[0].start_time == doctest::Approx(last.start_time).epsilon(1e-6));
+  CHECK(back.clips[0].source == "renamed.gltf");
+
   // info on several files, as JSON.
   Run info = run_animz(s, {"info", s / "j1/01_01.animz", args[2], "--json", "-"});
   REQUIRE(info.code == 0);

@@ -28,22 +28,25 @@ bool matches(const Clip& c, const ClipView& v) {
 }
 
 // Index of the clip of `imported` that fits the file, or -1. The candidates are the clips --clip selects (all
-// without it); of those with the file's joint and frame counts, the one `animz compress` would have named this
-// file after (glTF clips of one character often share their frame counts), else the first. A --clip that
+// without it); of those with the file's joint and frame counts, the one the file names (format v2), else (older
+// files) the one `animz compress` would have named this file after (glTF clips of one character often share their frame counts), else the first. A --clip that
 // selects clips none of which fits gives its first, so the mismatch is reported by name.
 int pick(const Import& imported, const ClipView& v, const std::vector<std::string>& wanted, const std::string& source,
          const std::string& file) {
-  int first = -1, first_selected = -1;
+  int first = -1, first_selected = -1, named = -1;
   const std::string stem = file_stem(file);
   for (size_t i = 0; i < imported.clips.size(); ++i) {
     const Clip& c = imported.clips[i];
     if (!clip_selected(c.name, wanted)) continue;
     if (first_selected < 0) first_selected = int(i);
     if (!matches(c, v)) continue;
+    // A format v2 file names its clip: that one, whatever the file is called now.
+    if (!v.clip_name().empty() && c.name == v.clip_name()) return int(i);
     // The names compress gives ({name}, {stem}_{clip}, {clip}: naming.h) point at this clip.
-    if (stem == sanitize(file_stem(source) + "_" + c.name) || stem == sanitize(c.name)) return int(i);
+    if (named < 0 && (stem == sanitize(file_stem(source) + "_" + c.name) || stem == sanitize(c.name))) named = int(i);
     if (first < 0) first = int(i);
   }
+  if (named >= 0) return named;
   return first >= 0 || wanted.empty() ? first : first_selected;
 }
 

@@ -42,7 +42,10 @@ Clip decode_clip(const AnimzFile& file, const Skeleton& skeleton) {
   if (const Status s = sampler.init(view, {}, skeleton.rest); s != Status::Ok)
     throw Error(file.path + ": " + describe(s));
   Clip clip;
-  clip.name = file_stem(file.path);
+  // Format v2 files know their clip's name, source and start time; older ones are named after the file.
+  clip.name = view.clip_name().empty() ? file_stem(file.path) : std::string(view.clip_name());
+  clip.source = std::string(view.source_name());
+  clip.start_time = view.start_time();
   clip.skeleton = skeleton;
   clip.sample_rate = view.sample_rate();
   clip.frame_count = view.frame_count();

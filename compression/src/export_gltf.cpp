@@ -140,7 +140,8 @@ std::vector<std::byte> to_gltf(const Clip& clip, bool binary) {
   m.skins.push_back(skin);
 
   std::vector<float> times(clip.frame_count);
-  for (uint32_t f = 0; f < clip.frame_count; ++f) times[f] = float(double(f) / clip.sample_rate);
+  // On the source's timeline: a clip that started at 2 s in its file starts there again.
+  for (uint32_t f = 0; f < clip.frame_count; ++f) times[f] = float(clip.start_time + double(f) / clip.sample_rate);
   const int input = b.accessor(times, TINYGLTF_TYPE_SCALAR, clip.frame_count, true);
 
   tinygltf::Animation anim;

@@ -634,6 +634,7 @@ class Importer {
       }
     }
     if (t0 != 0.0) note(label + " starts at " + num(t0) + " s; its first frame is there");
+    clip.start_time = t0;  // kept in the file, so decompress can restore the source's timeline
     const double frames = std::round((t1 - t0) * rate) + 1.0;
     if (!(frames * double(n) <= double(kMaxSamples)))
       fail(label + ": " + num(t1 - t0) + " s at " + num(rate) + " Hz is " + num(frames) + " frames of " +
