@@ -876,6 +876,14 @@ TEST_CASE("ClipView rejects bad input with the right Status") {
   CHECK(corrupt(kMetadataSizeOffset, 10u) == Status::Corrupt);
   CHECK(corrupt(kFileSizeOffset, uint32_t(metadata - 1)) == Status::Corrupt);
   CHECK(corrupt(kFileSizeOffset, uint32_t(d.view.block_range(d.view.block_count() - 1).offset - 1)) == Status::Corrupt);
+  // Rotation clip range codes past [-1, 1]: the first rotation's first component, min code + extent code > 65535.
+  {
+    const ClipView::SectionSizes sz = d.view.section_sizes();
+    const uint32_t ranges = sz.header + sz.records + sz.kinds + sz.constants;
+    REQUIRE(d.view.kind(0, format::kRotation) == format::kAnimated);
+    CHECK(corrupt(ranges, uint32_t(0xffff0001u)) == Status::Corrupt);
+    CHECK(corrupt(ranges, uint32_t(0x0000ffffu)) == Status::Ok);  // min -1, extent 2: the whole of [-1, 1]
+  }
   // Without its flag the skeleton is metadata no section accounts for.
   CHECK(corrupt(kFlagsOffset, uint16_t(d.view.flags() & ~format::kFlagSkeleton)) == Status::Corrupt);
   if (metadata % format::kPageSize != 0)

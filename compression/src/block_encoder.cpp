@@ -146,4 +146,20 @@ std::vector<uint8_t> write_block(const Plan& plan, uint32_t frames, const std::v
   return out;
 }
 
+void rotation_clip_range(float lo, float hi, TrackPlan& sub, uint32_t c) {
+  using detail::rotation_range_extent;
+  using detail::rotation_range_min;
+  int64_t qmin = std::clamp<int64_t>(int64_t(std::floor((double(lo) + 1.0) / detail::kRangeStep)), 0, 65535);
+  while (qmin > 0 && rotation_range_min(uint32_t(qmin)) > lo) --qmin;
+  while (qmin < 65535 && rotation_range_min(uint32_t(qmin + 1)) <= lo) ++qmin;
+  const float min = rotation_range_min(uint32_t(qmin));
+  int64_t qext = std::clamp<int64_t>(int64_t(std::ceil((double(hi) - min) / detail::kRangeStep)), 0, 65535 - qmin);
+  while (qext > 0 && min + rotation_range_extent(uint32_t(qext - 1)) >= hi) --qext;
+  while (qext < 65535 - qmin && min + rotation_range_extent(uint32_t(qext)) < hi) ++qext;
+  sub.range_code[c][0] = uint16_t(qmin);
+  sub.range_code[c][1] = uint16_t(qext);
+  sub.range_min[c] = min;
+  sub.range_extent[c] = rotation_range_extent(uint32_t(qext));
+}
+
 }  // namespace animz::codec

@@ -18,7 +18,12 @@ struct TrackPlan {
   uint32_t dropped = 3;        // constant rotation: the rebuilt component
   float range_min[4] = {0, 0, 0, 0};  // animated: clip range per component
   float range_extent[4] = {0, 0, 0, 0};
+  uint16_t range_code[4][2] = {};  // rotations: the stored (min, extent) codes the two floats decode from
 };
+
+// A rotation component's clip range as version 2 stores it (detail::rotation_range_min): the codes of the
+// smallest range whose decoded min <= lo and min + extent >= hi, and the floats they decode to.
+void rotation_clip_range(float lo, float hi, TrackPlan& sub, uint32_t component);
 
 struct Plan {
   uint32_t joints = 0, frames = 0, blocks = 0, flags = 0;

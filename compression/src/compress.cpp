@@ -251,6 +251,10 @@ class Compressor {
       TrackPlan& st = plan_.sub[sub];
       for (uint32_t c = 0; c < 4; ++c) {
         if (lo[c] > hi[c]) lo[c] = hi[c] = 0.0f;  // never kept
+        if (s == kRotation) {  // stored as u16 codes (FORMAT.md, clip ranges)
+          rotation_clip_range(lo[c], hi[c], st, c);
+          continue;
+        }
         float ext = hi[c] - lo[c];
         while (lo[c] + ext < hi[c]) ext = std::nextafter(ext, INFINITY);
         st.range_min[c] = lo[c];

@@ -77,13 +77,17 @@ std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const Comp
   for (const TrackPlan& s : plan.sub)
     if (s.kind == kConstant)
       for (float v : s.value) w.put(v);
-  for (uint32_t i : plan.animated) {
-    const TrackPlan& s = plan.sub[i];
-    for (uint32_t c = 0; c < clip_range_components(plan.flags, i % 3); ++c) {
-      w.put(s.range_min[c]);
-      w.put(s.range_extent[c]);
+  // Clip ranges: every rotation's u16 codes, then every translation's and scale's floats, in file order.
+  for (uint32_t i : plan.animated)
+    for (uint32_t c = 0; i % 3 == kRotation && c < clip_range_components(plan.flags, i % 3); ++c) {
+      w.put(plan.sub[i].range_code[c][0]);
+      w.put(plan.sub[i].range_code[c][1]);
     }
-  }
+  for (uint32_t i : plan.animated)
+    for (uint32_t c = 0; i % 3 != kRotation && c < 3; ++c) {
+      w.put(plan.sub[i].range_min[c]);
+      w.put(plan.sub[i].range_extent[c]);
+    }
   // Block index: the starts of blocks 1 .. n-1, then n checksums.
   const size_t starts = w.out.size(), sums = starts + (size_t(plan.blocks) - 1) * 4;
   w.out.resize(sums + size_t(plan.blocks) * 4);

@@ -213,14 +213,16 @@ Status ClipView::open_sections(uint64_t at, bool pad, uint32_t skeleton_offset) 
   const uint32_t sub_tracks = joint_count_ * 3;
   at = align(at + (uint64_t(sub_tracks) * 2 + 7) / 8);
   if (at > metadata_size_) return Status::Corrupt;
-  uint32_t animated = 0, constant = 0, const_rot = 0;
+  uint32_t animated = 0, constant = 0, const_rot = 0, rotation_pairs = 0;
   uint64_t range_floats = 0;
   for (uint32_t s = 0; s < sub_tracks; ++s) {
     const uint32_t k = (uint32_t(load<uint8_t>(p + kinds_offset_ + s / 4)) >> ((s % 4) * 2)) & 3u;
     if (k == 3) return Status::Corrupt;
     if (k == kAnimated) {
       ++animated;
-      range_floats += 2 * clip_range_components(flags_, s % 3);
+      // Version 2 keeps rotation ranges as u16 codes, before the float ones.
+      if (!pad && s % 3 == kRotation) rotation_pairs += clip_range_components(flags_, kRotation);
+      else range_floats += 2 * clip_range_components(flags_, s % 3);
     } else if (k == kConstant) {
       ++constant;
       if (s % 3 == kRotation) ++const_rot;
@@ -234,7 +236,8 @@ Status ClipView::open_sections(uint64_t at, bool pad, uint32_t skeleton_offset) 
   constants_offset_ = uint32_t(at);
   at += uint64_t(constant) * 12;
   ranges_offset_ = uint32_t(at);
-  at += range_floats * 4;
+  rotation_pairs_ = rotation_pairs;
+  at += uint64_t(rotation_pairs) * 4 + range_floats * 4;
   block_index_offset_ = uint32_t(at);
   if (pad) {  // version 1: every block's start and the end, then the checksums
     block_offsets_ = uint32_t(at + 4);
@@ -249,8 +252,12 @@ Status ClipView::open_sections(uint64_t at, bool pad, uint32_t skeleton_offset) 
 
   for (uint32_t i = 0; i < constant * 3; ++i)
     if (!std::isfinite(load<float>(p + constants_offset_ + i * 4))) return Status::Corrupt;
+  for (uint32_t i = 0; i < rotation_pairs; ++i)  // codes keep the range inside [-1, 1]
+    if (uint32_t(load<uint16_t>(p + ranges_offset_ + i * 4)) + load<uint16_t>(p + ranges_offset_ + i * 4 + 2) > 65535)
+      return Status::Corrupt;
+  const uint64_t floats_at = ranges_offset_ + uint64_t(rotation_pairs) * 4;
   for (uint64_t i = 0; i < range_floats; ++i) {
-    const float x = load<float>(p + ranges_offset_ + i * 4);
+    const float x = load<float>(p + floats_at + i * 4);
     if (!std::isfinite(x) || (i % 2 == 1 && x < 0.0f)) return Status::Corrupt;
   }
   // Rotations as only unit quaternions make them (the one rule every reader and tool applies): a constant's
@@ -263,7 +270,7 @@ Status ClipView::open_sections(uint64_t at, bool pad, uint32_t skeleton_offset) 
       for (uint32_t i = 0; i < 3; ++i) kept += square(load<float>(p + constants_offset_ + c * 12 + i * 4));
       if (rotation && !(kept <= 1.0 + kUnitTolerance)) return Status::Corrupt;
       ++c;
-    } else if (k == kAnimated) {
+    } else if (k == kAnimated && pad) {  // version 1 (version 2's rotation codes are checked above)
       const uint32_t n = clip_range_components(flags_, s % 3);
       for (uint32_t i = 0; rotation && i < n; ++i) {
         const float min = load<float>(p + ranges_offset_ + (r + i) * 8);
@@ -342,20 +349,28 @@ TrackKind ClipView::kind(uint32_t joint, uint32_t sub_track) const {
 
 Status ClipView::animated_tracks(std::span<AnimatedTrack> out) const {
   if (out.size() != animated_count_) return Status::BadArgument;
-  uint32_t i = 0, range = 0;
+  // Version 1 lists every range in file order; version 2 the rotations' first (rotation_pairs_ of them).
+  uint32_t i = 0, rotation_range = 0, range = version_ >= 2 ? rotation_pairs_ : 0;
   for (uint32_t j = 0; j < joint_count_; ++j)
     for (uint32_t s = 0; s < 3; ++s)
       if (kind(j, s) == kAnimated) {
         const uint32_t n = clip_range_components(flags_, s);
-        out[i++] = {uint16_t(j), uint8_t(s), uint8_t(n), range};
-        range += n;
+        uint32_t& next = version_ >= 2 && s == kRotation ? rotation_range : range;
+        out[i++] = {uint16_t(j), uint8_t(s), uint8_t(n), next};
+        next += n;
       }
   return Status::Ok;
 }
 
 void ClipView::clip_range(uint32_t i, float& min, float& extent) const {
-  min = load<float>(bytes_ + ranges_offset_ + i * 8);
-  extent = load<float>(bytes_ + ranges_offset_ + i * 8 + 4);
+  if (i < rotation_pairs_) {
+    min = detail::rotation_range_min(load<uint16_t>(bytes_ + ranges_offset_ + i * 4));
+    extent = detail::rotation_range_extent(load<uint16_t>(bytes_ + ranges_offset_ + i * 4 + 2));
+    return;
+  }
+  const std::byte* at = bytes_ + ranges_offset_ + rotation_pairs_ * 4 + (i - rotation_pairs_) * 8;
+  min = load<float>(at);
+  extent = load<float>(at + 4);
 }
 
 Status ClipView::apply_constants(std::span<Transform> pose) const {

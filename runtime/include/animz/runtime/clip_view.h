@@ -34,7 +34,7 @@ struct AnimatedTrack {
   uint16_t joint;
   uint8_t sub_track;       // format::SubTrack
   uint8_t range_components;  // clip range components: 3, or 4 for drop-largest rotations
-  uint32_t clip_range;     // index of its first (min, extent) float pair in the clip range section
+  uint32_t clip_range;     // index of its first (min, extent) pair, for ClipView::clip_range
 };
 
 // Where a block's bytes are in the file.
@@ -101,7 +101,8 @@ class ClipView {
   format::TrackKind kind(uint32_t joint, uint32_t sub_track) const;
   // Fills out (animated_count() entries) with the animated sub-tracks in file order. Cost: O(joints).
   Status animated_tracks(std::span<AnimatedTrack> out) const;
-  // Clip range pair i (see AnimatedTrack::clip_range): component minimum and extent.
+  // Clip range pair i (see AnimatedTrack::clip_range): component minimum and extent (version 2 rotations:
+  // decoded from their u16 codes).
   void clip_range(uint32_t i, float& min, float& extent) const;
   // Writes every constant sub-track's value into pose (joint_count entries); other sub-tracks are untouched.
   Status apply_constants(std::span<Transform> pose) const;
@@ -148,6 +149,7 @@ class ClipView {
   uint32_t block_index_offset_ = 0, block_offsets_ = 0, block_checksums_ = 0, block_index_end_ = 0;
   uint32_t skeleton_offset_ = 0, names_offset_ = 0, skeleton_end_ = 0;
   uint32_t const_rotation_count_ = 0;
+  uint32_t rotation_pairs_ = 0;  // version 2: rotation clip range pairs stored as u16 codes
 };
 
 // FNV-1a 64 over the joint names, parents and rest pose: identifies the skeleton a clip was compressed for, so

@@ -21,6 +21,11 @@ struct Affine {
 
 inline constexpr float kInv255 = 1.0f / 255.0f;
 inline constexpr float kInv65535 = 1.0f / 65535.0f;
+// Version 2 stores a rotation component's clip range as two u16 codes: min = code * kRangeStep - 1 and
+// extent = code * kRangeStep, with min code + extent code <= 65535 (the range stays inside [-1, 1]).
+inline constexpr float kRangeStep = 2.0f / 65535.0f;
+inline float rotation_range_min(uint32_t code) { return float(code) * kRangeStep - 1.0f; }
+inline float rotation_range_extent(uint32_t code) { return float(code) * kRangeStep; }
 
 // 1 / (2^bits - 1) for the quantised widths (1 to 16 bits), computed at compile time (the same correctly
 // rounded quotient a run-time division gives).
