@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <bit>
 #include <cctype>
 #include <cmath>
 #include <chrono>
@@ -421,11 +422,12 @@ TEST_CASE("tampered rotations (metadata checksum recomputed): the reader decides
         ++c;
       } else if (l.kinds[sub] == animz::format::kAnimated) {
         const uint32_t n = rotation && (l.flags & animz::format::kFlagDropLargest) ? 4 : 3;
-        if (rotation && ranged_rotations++ < 4) {
-          tampers.push_back({"range_min", l.ranges + r * 8, -3.0f, true});
-          tampers.push_back({"range_extent", l.ranges + r * 8 + 4, 2.5f, true});
-        }
-        r += n;
+        // Version 2 rotation ranges: a u16 min code and extent code per component (FORMAT.md), here written
+        // as one float whose halves add past 65535, a range reaching beyond [-1, 1].
+        if (rotation && ranged_rotations++ < 4)
+          for (uint32_t i = 0; i < 2; ++i)  // its first two components
+            tampers.push_back({"range_codes", l.ranges + (r + i) * 4, std::bit_cast<float>(0x4000ffffu), true});
+        if (rotation) r += n;
       }
     }
     for (uint32_t j = 0; j < 3 && j < l.joints; ++j)
