@@ -207,10 +207,11 @@ std::vector<Result> run(const Options& o, Plan& plan, TaskPool& pool, Progress& 
     r.raw = clip.raw_bytes();
     try {
       o.error.apply(clip);
-      // The source's skinned mesh, when it has one, is what the error metric bounds (issue 10).
+      // The skinned mesh (--mesh FILE's, else the source's own) is what the error metric bounds (issue 10).
       CompressSettings clip_settings = settings;
-      const std::optional<SkinnedMesh>& mesh = plan.imports[job.file].mesh;
-      if (mesh && mesh->inverse_bind.size() == clip.joint_count()) clip_settings.mesh = &*mesh;
+      const std::optional<SkinnedMesh> mesh = o.error.mesh_for(clip, plan.imports[job.file], plan.files[job.file]);
+      clip_settings.mesh = mesh ? &*mesh : nullptr;
+      clip_settings.metric = o.error.kind(mesh.has_value(), plan.files[job.file]);
       CompressStats stats;
       const std::vector<std::byte> bytes = compress(clip, clip_settings, &stats);
       if (job.output == "-") {
@@ -271,6 +272,12 @@ int cmd_compress(std::span<const std::string> args) {
   const auto start = Clock::now();
   TaskPool pool(o.jobs);
   Plan pl;
+  try {
+    o.error.load_mesh();
+  } catch (const Error& e) {
+    std::cerr << "animz compress: " << e.what() << "\n";
+    return kExitFailure;
+  }
   try {
     pl = plan(o, pool);
   } catch (const UsageError& e) {

@@ -180,9 +180,10 @@ Verdict verify_one(const Options& o, SourceCache& sources, const std::string& pa
   const auto start = std::chrono::steady_clock::now();
   Verdict out;
   // The metric compress used: the source's skinned mesh when it has one (issue 10), else ACL's virtual vertices.
-  const SkinnedMesh* mesh =
-      imported->mesh && imported->mesh->inverse_bind.size() == raw.joint_count() ? &*imported->mesh : nullptr;
-  out.report = measure_error(raw, Metric(raw.skeleton, raw.joint_error, MetricKind::Auto, mesh, source), lossy, true, mesh);
+  const std::optional<SkinnedMesh> fitted = o.error.mesh_for(raw, *imported, source);
+  const SkinnedMesh* mesh = fitted ? &*fitted : nullptr;
+  out.report = measure_error(raw, Metric(raw.skeleton, raw.joint_error, o.error.kind(mesh, source), mesh, source),
+                             lossy, true, mesh);
   if (mesh) out.mesh_joint = raw.skeleton.names[out.report.mesh_worst_joint];
   const ErrorReport& r = out.report;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -264,6 +265,12 @@ int cmd_verify(std::span<const std::string> args) {
            &o.import.bvh_unit, Positive);
   p.text("--json", "OUT", "write the results as JSON to OUT ('-': stdout, instead of the text)", &o.json);
   if (auto code = p.parse(args)) return *code;
+  try {
+    o.error.load_mesh();
+  } catch (const Error& e) {
+    std::cerr << "animz verify: " << e.what() << "\n";
+    return kExitFailure;
+  }
   SourceCache sources(o.files[0], o.import);
 
   bool failed = false, broken = false;

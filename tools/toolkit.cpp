@@ -79,6 +79,43 @@ void ErrorOptions::add_to(Parser& p) {
            "shell distance in mm, high-accuracy joints aside (default 30, or the sjson's vertex_distance)", &shell_mm,
            Positive);
   p.list("--high-accuracy", "NAMES", "comma-separated joints held to a 1 m shell (props, cameras)", &high_accuracy);
+  p.choice("--metric", "auto|mesh|vertex|joint",
+           "error metric (default auto: mesh when a skinned mesh is known, else joint; vertex: --shell in object metres)",
+           {"auto", "mesh", "vertex", "joint"}, &metric);
+  p.text("--mesh", "FILE", "a glTF/GLB whose skinned mesh the metric bounds (joints matched by name; for BVH, sjson)",
+         &mesh_path);
+}
+
+void ErrorOptions::load_mesh() {
+  if (mesh_path.empty() || mesh_file) return;
+  try {
+    mesh_file = import_file(mesh_path);
+  } catch (const Error& e) {
+    throw Error(naming(mesh_path, e.what()));
+  }
+  if (!mesh_file->mesh) throw Error(mesh_path + ": --mesh: the file has no skinned mesh");
+}
+
+std::optional<SkinnedMesh> ErrorOptions::mesh_for(const Clip& clip, const Import& source,
+                                                  const std::string& source_path) const {
+  if (!mesh_path.empty()) {
+    if (!mesh_file) throw Error(mesh_path + ": --mesh: not loaded");
+    return fit_mesh(*mesh_file->mesh, mesh_file->mesh_skeleton, clip.skeleton, mesh_path);
+  }
+  if (source.mesh && source.mesh->inverse_bind.size() == clip.joint_count())
+    return fit_mesh(*source.mesh, source.mesh_skeleton.joint_count() ? source.mesh_skeleton : clip.skeleton,
+                    clip.skeleton, source_path);
+  return std::nullopt;
+}
+
+MetricKind ErrorOptions::kind(bool have_mesh, const std::string& source_path) const {
+  if (metric == "mesh" && !have_mesh)
+    throw Error(source_path + ": --metric mesh: no skinned mesh (give one with --mesh FILE)");
+  return metric == "mesh"     ? MetricKind::Mesh
+         : metric == "vertex" ? MetricKind::Vertex
+         : metric == "joint"  ? MetricKind::Joint
+         : have_mesh          ? MetricKind::Mesh
+                              : MetricKind::Joint;
 }
 
 void ErrorOptions::apply(Clip& clip) const {

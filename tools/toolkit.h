@@ -4,11 +4,14 @@
 #pragma once
 
 #include <animz/compression/clip.h>
+#include <animz/compression/import.h>
+#include <animz/compression/metric.h>
 #include <animz/runtime/clip_view.h>
 
 #include <cstddef>
 #include <iosfwd>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,9 +50,21 @@ struct ErrorOptions {
   float shell_mm = 0.0f;
   std::vector<std::string> high_accuracy;
 
+  std::string metric = "auto";  // --metric auto|mesh|vertex|joint
+  std::string mesh_path;         // --mesh FILE
+  std::optional<Import> mesh_file;
+
   void add_to(Parser& p);
   // Overrides clip.joint_error; high-accuracy joints keep their 1 m shell. Throws Error for an unknown joint.
   void apply(Clip& clip) const;
+  // Imports --mesh FILE (once, before any clip is compressed). Throws Error naming it when it has no mesh.
+  void load_mesh();
+  // The mesh the metric measures for a clip of `source`: --mesh FILE's (joints matched by name), else the
+  // source's own skinned mesh; none when neither fits. Throws Error naming the mesh file when it cannot fit.
+  // Safe to call from several threads once load_mesh has run.
+  std::optional<SkinnedMesh> mesh_for(const Clip& clip, const Import& source, const std::string& source_path) const;
+  // The metric --metric names (auto: mesh with a mesh, else joint). Throws Error for mesh without one.
+  MetricKind kind(bool have_mesh, const std::string& source_path) const;
 };
 
 // Prints "animz CMD: message" and the --help hint like Parser does, and returns the usage exit code (2).

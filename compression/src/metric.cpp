@@ -106,6 +106,35 @@ void validate(const SkinnedMesh& m, const Skeleton& skeleton, const std::string&
   }
 }
 
+SkinnedMesh fit_mesh(const SkinnedMesh& mesh, const Skeleton& from, const Skeleton& to, const std::string& what) {
+  validate(mesh, from, what);
+  if (from.names == to.names && from.parents == to.parents) return mesh;
+  std::vector<int32_t> map(from.joint_count(), -1);
+  bool any = false;
+  for (uint32_t j = 0; j < from.joint_count(); ++j) {
+    map[j] = to.find(from.names[j]);
+    any |= map[j] >= 0;
+  }
+  if (!any) throw Error(what + ": no joint of the mesh's skeleton has a name in the clip's skeleton");
+  SkinnedMesh out = mesh;
+  out.inverse_bind.assign(to.joint_count(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
+  for (uint32_t j = 0; j < from.joint_count(); ++j)
+    if (map[j] >= 0) out.inverse_bind[size_t(map[j])] = mesh.inverse_bind[j];
+  for (size_t v = 0; v < mesh.joints.size(); ++v)
+    for (size_t i = 0; i < 4; ++i) {
+      if (mesh.weights[v][i] == 0.0f) {
+        out.joints[v][i] = 0;
+        continue;
+      }
+      const int32_t k = map[mesh.joints[v][i]];
+      if (k < 0)
+        throw Error(what + ": joint '" + from.names[mesh.joints[v][i]] + "' skins vertex " + std::to_string(v) +
+                    " but the clip's skeleton has no joint of that name");
+      out.joints[v][i] = uint16_t(k);
+    }
+  return out;
+}
+
 Metric::Metric(const Skeleton& skeleton, const std::vector<JointError>& settings, MetricKind kind,
                const SkinnedMesh* mesh, const std::string& what) {
   const uint32_t n = skeleton.joint_count();

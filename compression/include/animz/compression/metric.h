@@ -41,6 +41,12 @@ const char* metric_name(MetricKind kind);
 // skeleton. Throws Error naming `what` (the mesh's file) and the vertex. Safe for untrusted input; O(vertices).
 void validate(const SkinnedMesh& mesh, const Skeleton& skeleton, const std::string& what);
 
+// The mesh of one skeleton (`from`, e.g. a glTF character's) for another with the same joint names (`to`, e.g. a
+// BVH or sjson of that character): joint indices and inverse bind matrices follow the names. Joints of `to` that
+// `from` lacks get identity matrices and skin nothing. Validates the mesh against `from`; throws Error naming
+// `what` if a joint that skins a vertex is missing from `to`, or if no name matches. Cost: O(vertices + joints).
+SkinnedMesh fit_mesh(const SkinnedMesh& mesh, const Skeleton& from, const Skeleton& to, const std::string& what);
+
 class Metric {
  public:
   struct Point {
