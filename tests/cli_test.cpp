@@ -676,3 +676,30 @@ TEST_CASE("--version and the exit codes") {
   CHECK(run_animz(s, {"info", s / "missing.animz"}).code == 1);
   CHECK(run_animz(s, {"info", "--bogus"}).code == 2);
 }
+
+TEST_CASE("--mesh: an sjson clip with no mesh of its own is compressed and verified on a glTF's skinned mesh") {
+  animz::test::require_file(animz::test::kKnight);
+  Scratch s("mesh_option");
+  // The knight's Walk, through the CLI into ACL's format: the same skeleton and motion, but no mesh in the file.
+  REQUIRE(run_animz(s, {"compress", animz::test::kKnight, "--clip", "Walk", "-o", s / "w.animz", "--quiet"}).code == 0);
+  REQUIRE(run_animz(s, {"decompress", s / "w.animz", "-o", s / "w.acl.sjson"}).code == 0);
+  REQUIRE(run_animz(s, {"compress", s / "w.acl.sjson", "-o", s / "plain.animz", "--quiet"}).code == 0);
+  REQUIRE(run_animz(s, {"compress", s / "w.acl.sjson", "--mesh", animz::test::kKnight, "-o", s / "mesh.animz",
+                        "--quiet"}).code == 0);
+  // Measured on the mesh, the file made with it holds the bound and the one made without it breaks it (the
+  // helmet sits far from the skull joint).
+  Run r = run_animz(s, {"verify", s / "w.acl.sjson", s / "mesh.animz", "--mesh", animz::test::kKnight});
+  CHECK(r.code == 0);
+  CHECK(contains(r.out, "metric         mesh"));
+  r = run_animz(s, {"verify", s / "w.acl.sjson", s / "plain.animz", "--mesh", animz::test::kKnight});
+  CHECK(r.code == 3);
+  CHECK(contains(r.out, "BOUND BROKEN"));
+  // A mesh file whose skeleton is another one is refused with a message naming it.
+  const std::string soldier = animz::test::kCgeDir + "/creature_behaviors/data/enemy/soldier1.gltf";
+  animz::test::require_file(soldier);
+  r = run_animz(s, {"compress", s / "w.acl.sjson", "--mesh", soldier, "-o", s / "x.animz"});
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, "soldier1.gltf"));
+  CHECK(contains(r.err, "has no joint of that name"));
+  CHECK_FALSE(fs::exists(s / "x.animz"));
+}
