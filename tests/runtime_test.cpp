@@ -871,8 +871,12 @@ TEST_CASE("ClipView rejects bad input with the right Status") {
   CHECK(corrupt(kBlockFramesOffset, uint8_t(0)) == Status::Corrupt);
   CHECK(corrupt(kBlockFramesOffset, uint8_t(format::kMaxBlockFrames + 1)) == Status::Corrupt);
   CHECK(corrupt(kBlockFramesOffset, uint8_t(8)) == Status::Corrupt);  // 5 blocks: the index holds 3
-  for (float rate : {0.0f, -30.0f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()})
+  // A denormal rate (6.6e-39 Hz, found by fuzz_streaming) would give an infinite duration; past 10 kHz is no clip.
+  for (float rate : {0.0f, -30.0f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                     6.6e-39f, 9e-6f, 1.1e4f})
     CHECK(corrupt(kSampleRateOffset, rate) == Status::Corrupt);
+  CHECK(corrupt(kSampleRateOffset, float(format::kMinSampleRate)) == Status::Ok);
+  CHECK(corrupt(kSampleRateOffset, float(format::kMaxSampleRate)) == Status::Ok);
   CHECK(corrupt(kMetadataSizeOffset, 10u) == Status::Corrupt);
   CHECK(corrupt(kFileSizeOffset, uint32_t(metadata - 1)) == Status::Corrupt);
   CHECK(corrupt(kFileSizeOffset, uint32_t(d.view.block_range(d.view.block_count() - 1).offset - 1)) == Status::Corrupt);

@@ -104,7 +104,8 @@ Status ClipView::open(std::span<const std::byte> bytes, ClipView& out) {
 // The checks every version makes of its header fields, once they are in the view.
 static Status check_header(const ClipView& v, uint32_t block_count) {
   if (v.joint_count() == 0 || v.joint_count() > kMaxJoints || v.frame_count() == 0) return Status::Corrupt;
-  if (!std::isfinite(v.sample_rate()) || !(v.sample_rate() > 0.0f)) return Status::Corrupt;
+  // Also refuses NaN; a denormal rate would make the duration infinite (found by fuzz_streaming).
+  if (!(v.sample_rate() >= float(kMinSampleRate) && v.sample_rate() <= float(kMaxSampleRate))) return Status::Corrupt;
   if (v.block_frames() == 0 || v.block_frames() > kMaxBlockFrames) return Status::Corrupt;
   if (block_count != (uint64_t(v.frame_count()) + v.block_frames() - 1) / v.block_frames()) return Status::Corrupt;
   return Status::Ok;

@@ -2,6 +2,7 @@
 // Units are metres and seconds; rotations are unit quaternions; joints are listed parents first.
 #pragma once
 
+#include <animz/runtime/format.h>
 #include <animz/runtime/transform.h>
 
 #include <cstdint>
@@ -64,8 +65,8 @@ std::vector<JointError> default_joint_error(const Skeleton& skeleton, const std:
 // kMaxSampleRate] Hz and at most kMaxDuration seconds from the first frame to the last (one day). A glTF at
 // 1e-30 Hz would otherwise play for 1e30 s. The lowest rate is about one frame per day: two keyframes 2000 s
 // apart stay two frames.
-inline constexpr double kMinSampleRate = 1e-5;
-inline constexpr double kMaxSampleRate = 1e4;
+inline constexpr double kMinSampleRate = format::kMinSampleRate;
+inline constexpr double kMaxSampleRate = format::kMaxSampleRate;
 inline constexpr double kMaxDuration = 86400.0;
 
 // Empty when rate (Hz) is within bounds, else the reason, e.g. "sample rate 1e-30 Hz is outside [0.001, 10000] Hz".

@@ -20,6 +20,11 @@ inline constexpr uint32_t kMaxJoints = 65535;
 // How far a stored rotation's squared length may be from 1 (rest rotations; a constant's kept components and
 // rotation clip ranges by as much past 1). The codec's validate(Clip) uses the same bound.
 inline constexpr double kUnitTolerance = 2e-3;
+// The sample rates a file may hold, in Hz (about one frame a day to 10 kHz): ClipView::open refuses others, so a
+// clip's duration is always finite. The codec's importers and validate(Clip) use the same bounds; the stored f32
+// is compared with the bound rounded to f32, so a clip made at exactly the bound opens.
+inline constexpr double kMinSampleRate = 1e-5;
+inline constexpr double kMaxSampleRate = 1e4;
 // Enough leading bytes to hold the fixed header of every version (ClipView::peek_sizes reads the sizes there).
 inline constexpr uint32_t kPeekBytes = 64;
 
