@@ -98,7 +98,7 @@ print_acl_table() {
     {
       f = FILENAME; name = $col[f, "input"]; sub(/.*\//, "", name); sub(/\.acl\.sjson$/, "", name)
       raw = $col[f, "raw_bytes"]; bytes = $col[f, "bytes"]; lean = bytes - $col[f, "skeleton_bytes"]
-      err = $col[f, "max_error_mm"] / 10; s = $col[f, "compress_s"]  # the table is in cm, as ACL's figures
+      err = $col[f, "max_error_mm"] / 10; s = $col[f, "compress_s"]  # the table is in cm, like the ACL figures
       check_err = "-"; check_within = "-"; line = ""
       if ((getline line < (dir "/" name ".check")) > 0) {
         if (line ~ /^failed/) check_err = "failed"
