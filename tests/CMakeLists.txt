@@ -110,3 +110,9 @@ if(ANIMZ_FUZZ)
     target_link_libraries(${target} PRIVATE animz_warnings)
   endforeach()
 endif()
+
+# The README's two commands are shell scripts that CI's test run does not otherwise execute in full (run.sh not
+# at all): a quoting slip in either must still fail a test.
+foreach(script run.sh test.sh scripts/setup.sh)
+  add_test(NAME "shell syntax: ${script}" COMMAND bash -n ${PROJECT_SOURCE_DIR}/${script})
+endforeach()
