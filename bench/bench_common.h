@@ -27,6 +27,8 @@
 
 namespace animz::bench {
 
+using namespace animz::offline;
+
 // ---------------------------------------------------------------------------------------------------------------
 // Reference figures: one row of ../shared/reference/acl_ozz_reference*.csv, by column name. Values that are not
 // numbers ("unreachable", "NA", "invalid") read as NaN.

@@ -13,6 +13,7 @@
 #include <ctime>
 
 using namespace animz;
+using namespace animz::offline;
 using namespace animz::bench;
 
 namespace {

@@ -17,6 +17,7 @@
 #include <string>
 
 using namespace animz;
+using namespace animz::offline;
 
 int main(int argc, char** argv) {
   std::string shape = "chain";

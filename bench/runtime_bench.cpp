@@ -1,6 +1,6 @@
 // animz_bench_runtime: decode and sampling speed on real clips, beside ACL 2.1's figures for the same motion.
 //
-// Every clip is compressed in-process (animz::compress, default settings), then timed, warm cache:
+// Every clip is compressed in-process (animz::offline::compress, default settings), then timed, warm cache:
 //   decode_block   Decoder::decode_block over every block of the clip, for each instruction set the CPU runs;
 //                  ns per block, and MB/s of compressed block bytes decoded.
 //   forward        one pass sampling every frame time in order with ClipSampler::sample (playback), every block
@@ -29,6 +29,7 @@
 #include <cstring>
 
 using namespace animz;
+using namespace animz::offline;
 using namespace animz::bench;
 
 namespace {

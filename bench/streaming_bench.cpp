@@ -24,6 +24,7 @@
 // the file is cut in between, which is why it is gone), emulated here.
 
 #include <animz/compression/compress.h>
+#include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 #include <animz/streaming/player.h>
 #include <animz/streaming/source.h>
@@ -49,6 +50,7 @@
 #include <unistd.h>
 
 using namespace animz;
+using namespace animz::offline;
 using namespace animz::streaming;
 using Clock = std::chrono::steady_clock;
 

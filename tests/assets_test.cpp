@@ -40,12 +40,12 @@ TEST_CASE("procedural_walk.bvh is small and deterministic") {
 }
 
 TEST_CASE("procedural_walk.bvh imports as a 20-joint, 61-frame, 30 Hz walk") {
-  animz::ImportOptions options;
+  animz::offline::ImportOptions options;
   options.bvh_unit = 0.01f;  // the asset is in centimetres
-  const animz::Import imported = animz::import_bvh(kAssetsDir + "/procedural_walk.bvh", options);
+  const animz::offline::Import imported = animz::offline::import_bvh(kAssetsDir + "/procedural_walk.bvh", options);
   REQUIRE(imported.clips.size() == 1);
-  const animz::Clip& clip = imported.clips[0];
-  animz::validate(clip, "procedural_walk.bvh");
+  const animz::offline::Clip& clip = imported.clips[0];
+  animz::offline::validate(clip, "procedural_walk.bvh");
   CHECK(clip.joint_count() == animz::assets::kWalkJoints);
   CHECK(clip.frame_count == animz::assets::kWalkFrames);
   CHECK(clip.sample_rate == doctest::Approx(animz::assets::kWalkSampleRate).epsilon(1e-4));

@@ -114,8 +114,8 @@ void round_trip(const std::string& source, const std::string& tag) {
 
   r = run_animz(s, {"info", file});
   CHECK(r.code == 0);
-  const animz::Import imported = animz::import_file(source);
-  const animz::Clip& raw = imported.clips.at(0);
+  const animz::offline::Import imported = animz::offline::import_file(source);
+  const animz::offline::Clip& raw = imported.clips.at(0);
   CHECK(contains(r.out, std::to_string(raw.joint_count()) + " (skeleton embedded)"));
   CHECK(contains(r.out, std::to_string(raw.frame_count) + " at"));
   CHECK(contains(r.out, "bit rates"));
@@ -134,7 +134,7 @@ void round_trip(const std::string& source, const std::string& tag) {
     r = run_animz(s, {"decompress", file, "-o", decoded});
     INFO("animz stdout:\n" << r.out << "\nstderr:\n" << r.err);
     REQUIRE(r.code == 0);
-    const animz::Import back = animz::import_file(decoded);
+    const animz::offline::Import back = animz::offline::import_file(decoded);
     REQUIRE(back.clips.size() == 1);
     CHECK(back.clips[0].frame_count == raw.frame_count);
     CHECK(back.clips[0].joint_count() == raw.joint_count());
@@ -166,7 +166,7 @@ TEST_CASE("a multi-clip glTF goes to a folder, one file per clip, and verify pic
   Run r = run_animz(s, {"compress", animz::test::kKnight, "-o", out, "-j", "2"});
   INFO("animz stdout:\n" << r.out << "\nstderr:\n" << r.err);
   REQUIRE(r.code == 0);
-  const animz::Import imported = animz::import_file(animz::test::kKnight);
+  const animz::offline::Import imported = animz::offline::import_file(animz::test::kKnight);
   REQUIRE(imported.clips.size() > 1);
   size_t files = 0;
   for (const auto& e : fs::directory_iterator(out)) {
@@ -175,7 +175,7 @@ TEST_CASE("a multi-clip glTF goes to a folder, one file per clip, and verify pic
     ++files;
   }
   CHECK(files == imported.clips.size());
-  const animz::Clip& clip = imported.clips[1];
+  const animz::offline::Clip& clip = imported.clips[1];
   std::string name;
   for (char c : clip.name) name += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' ? c : '_';
   const std::string file = out + "/knight_" + name + ".animz";
@@ -583,7 +583,7 @@ TEST_CASE("a library in one command: folder and glob inputs, --clip, -j 1 and -j
   fs::copy_file(animz::test::kKnight, s.dir / "lib/knight.gltf");
   for (const auto& e : fs::directory_iterator(fs::path(animz::test::kKnight).parent_path()))
     if (e.path().extension() == ".bin") fs::copy_file(e.path(), s.dir / "lib" / e.path().filename());
-  const animz::Import knight = animz::import_file(animz::test::kKnight);
+  const animz::offline::Import knight = animz::offline::import_file(animz::test::kKnight);
   const size_t clips = knight.clips.size() + 1;
 
   Run r1 = run_animz(s, {"compress", s / "lib", "-o", s / "j1", "-j", "1", "--json", s / "j1.json"});
@@ -613,7 +613,7 @@ TEST_CASE("a library in one command: folder and glob inputs, --clip, -j 1 and -j
 
   // verify finds each knight file's clip with no --clip, over several files at once.
   std::vector<std::string> args{"verify", s / "lib/knight.gltf"};
-  for (const animz::Clip& c : knight.clips) args.push_back(s / ("j1/knight_" + animz::cli_test_sanitize(c.name) + ".animz"));
+  for (const animz::offline::Clip& c : knight.clips) args.push_back(s / ("j1/knight_" + animz::cli_test_sanitize(c.name) + ".animz"));
   args.insert(args.end(), {"--json", "-"});
   Run v = run_animz(s, args);
   REQUIRE(v.code == 0);
@@ -626,13 +626,13 @@ TEST_CASE("a library in one command: folder and glob inputs, --clip, -j 1 and -j
 
   // The file knows its clip (format v2): renamed, it is still verified against that clip, and decompressed to
   // glTF it keeps the clip's name and its place on the source's timeline.
-  const animz::Clip& last = knight.clips.back();
+  const animz::offline::Clip& last = knight.clips.back();
   fs::copy_file(args[2 + knight.clips.size() - 1], s.dir / "renamed.animz");
   Run renamed = run_animz(s, {"verify", s / "lib/knight.gltf", s / "renamed.animz", "--json", "-"});
   REQUIRE(renamed.code == 0);
   CHECK(nlohmann::json::parse(renamed.out)["files"][0]["clip"] == last.name);
   REQUIRE(run_animz(s, {"decompress", s / "renamed.animz", "-o", s / "renamed.gltf"}).code == 0);
-  const animz::Import back = animz::import_file(s / "renamed.gltf");
+  const animz::offline::Import back = animz::offline::import_file(s / "renamed.gltf");
   REQUIRE(back.clips.size() == 1);
   CHECK(back.clips[0].name == last.name);
   CHECK(back.clips[0].start_time == doctest::Approx(last.start_time).epsilon(1e-6));
@@ -643,7 +643,7 @@ TEST_CASE("a library in one command: folder and glob inputs, --clip, -j 1 and -j
   REQUIRE(info.code == 0);
   const nlohmann::json id = nlohmann::json::parse(info.out);
   REQUIRE(id["files"].size() == 2);
-  CHECK(id["files"][0]["frames"].get<uint32_t>() == animz::import_file(kCmu).clips[0].frame_count);
+  CHECK(id["files"][0]["frames"].get<uint32_t>() == animz::offline::import_file(kCmu).clips[0].frame_count);
   CHECK(id["files"][1]["block_bytes"].size() == id["files"][1]["blocks"].get<size_t>());
 
   // --clip picks by name or glob; one .animz for several clips is a usage error, never a folder.

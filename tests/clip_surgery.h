@@ -8,6 +8,8 @@
 
 namespace animz::test {
 
+using namespace animz::offline;
+
 // Frames [first, first + count) of a clip.
 inline Clip frames(const Clip& c, uint32_t first, uint32_t count) {
   if (first + count > c.frame_count) throw std::invalid_argument("frames: past the clip's end");

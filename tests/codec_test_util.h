@@ -19,6 +19,8 @@
 
 namespace animz::test {
 
+using namespace animz::offline;
+
 // Sanitizer builds run every test too, several times slower: the biggest clips are cut to their first frames.
 #if defined(ANIMZ_TEST_SANITIZED) || defined(__SANITIZE_ADDRESS__)
 inline constexpr bool kSanitized = true;

@@ -2,6 +2,7 @@
 // CompressStats, extreme thresholds, determinism across thread counts, rejection of damaged files, edge-case
 // clip shapes, a 500-joint skeleton, both rotation formats and page-aligned output.
 #include <animz/compression/compress.h>
+#include <animz/compression/file_io.h>
 #include <animz/runtime/checksum.h>
 
 #include <cmath>
@@ -13,6 +14,7 @@
 #include "codec_test_util.h"
 
 using namespace animz;
+using namespace animz::offline;
 using namespace animz::test;
 
 namespace {

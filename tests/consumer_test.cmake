@@ -47,7 +47,7 @@ run("configure" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/consumer -B ${build} -Da
     -DCMAKE_BUILD_TYPE=${build_type} -DCMAKE_CXX_COMPILER=${CXX_COMPILER} "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${CXX_FLAGS}")
 run("build" ${CMAKE_COMMAND} --build ${build} ${config_args})
 
-foreach(exe runtime_consumer streaming_consumer compression_consumer)
+foreach(exe runtime_consumer streaming_consumer compression_consumer codec_consumer)
   if(EXISTS ${build}/${exe})
     run("${exe}" ${build}/${exe})
   endif()

@@ -8,6 +8,7 @@
 #include "test_data.h"
 
 using namespace animz;
+using namespace animz::offline;
 
 namespace {
 

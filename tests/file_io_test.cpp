@@ -27,6 +27,7 @@
 
 namespace fs = std::filesystem;
 using namespace animz;
+using namespace animz::offline;
 
 namespace {
 

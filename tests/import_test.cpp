@@ -19,6 +19,7 @@
 
 namespace fs = std::filesystem;
 using namespace animz;
+using namespace animz::offline;
 
 namespace {
 
@@ -49,7 +50,7 @@ struct TempDir {
   }
 };
 
-// The animz::Error message importing path gives, or "" when it imports.
+// The animz::offline::Error message importing path gives, or "" when it imports.
 std::string import_error(const std::string& path) {
   try {
     import_file(path);

@@ -1,6 +1,7 @@
 // The runtime (clip_view.h, block_decoder.h, sampler.h, clip_sampler.h) through the public API: bit-exact
 // decoding on every instruction set and on the random-access path, interpolation and looping edge cases,
 // checksums, bad input, and no allocation after init (this executable replaces the global operator new).
+#include <animz/compression/file_io.h>
 #include <animz/runtime/checksum.h>
 #include <animz/runtime/clip_sampler.h>
 #include <animz/runtime/glm.h>
@@ -72,6 +73,7 @@ void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::fre
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 using namespace animz;
+using namespace animz::offline;
 using namespace animz::test;
 
 namespace {
@@ -392,7 +394,7 @@ TEST_CASE("local_to_object: object-space matrices of a real pose, and bad argume
   REQUIRE(local_to_object(local, cmu.skeleton.parents, object) == Status::Ok);
   // The compressor's double-precision qvv composition puts every joint at the same place (no scale here).
   std::vector<Transform> qvv(n);
-  animz::local_to_object(cmu.skeleton, local.data(), qvv.data());
+  animz::offline::local_to_object(cmu.skeleton, local.data(), qvv.data());
   double worst = 0.0;
   for (uint32_t j = 0; j < n; ++j)
     for (int c = 0; c < 3; ++c) {

@@ -6,6 +6,7 @@
 // No test asserts a wall-clock limit: waits for asynchronous readiness poll with a generous timeout that only
 // guards against a hang.
 #include <animz/compression/compress.h>
+#include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 #include <animz/runtime/clip_sampler.h>
 #include <animz/streaming/player.h>
@@ -32,6 +33,7 @@
 #include "test_data.h"
 
 using namespace animz;
+using namespace animz::offline;
 using namespace animz::streaming;
 
 namespace {

@@ -1,4 +1,4 @@
-// animz::TaskPool: nested loops on one set of threads, every index once, exceptions, and the compressor on a
+// animz::offline::TaskPool: nested loops on one set of threads, every index once, exceptions, and the compressor on a
 // pool giving the same bytes as on its own threads.
 #include <animz/compression/compress.h>
 #include <animz/compression/import.h>
@@ -16,7 +16,7 @@
 TEST_CASE("every index of nested loops runs once, on at most the pool's threads") {
   for (uint32_t threads : {1u, 2u, 4u}) {
     CAPTURE(threads);
-    animz::TaskPool pool(threads);
+    animz::offline::TaskPool pool(threads);
     CHECK(pool.threads() == threads);
     std::vector<std::atomic<int>> hits(50 * 37);
     std::mutex m;
@@ -34,7 +34,7 @@ TEST_CASE("every index of nested loops runs once, on at most the pool's threads"
 }
 
 TEST_CASE("an exception stops the loop and reaches the caller; the pool stays usable") {
-  animz::TaskPool pool(3);
+  animz::offline::TaskPool pool(3);
   std::atomic<int> ran{0};
   CHECK_THROWS_WITH(pool.parallel_for(1000,
                                       [&](uint32_t i) {
@@ -51,15 +51,15 @@ TEST_CASE("an exception stops the loop and reaches the caller; the pool stays us
 TEST_CASE("compress on a shared pool writes the same bytes as on 1 thread, clips in parallel") {
   const std::string walk = std::string(ANIMZ_SOURCE_DIR) + "/assets/procedural_walk.bvh";
   animz::test::require_file(walk);
-  const animz::Import imported = animz::import_file(walk);
-  animz::Clip clip = imported.clips.at(0);
-  animz::CompressSettings one;
+  const animz::offline::Import imported = animz::offline::import_file(walk);
+  animz::offline::Clip clip = imported.clips.at(0);
+  animz::offline::CompressSettings one;
   one.threads = 1;
-  const std::vector<std::byte> expected = animz::compress(clip, one);
-  animz::TaskPool pool(3);
-  animz::CompressSettings shared;
+  const std::vector<std::byte> expected = animz::offline::compress(clip, one);
+  animz::offline::TaskPool pool(3);
+  animz::offline::CompressSettings shared;
   shared.pool = &pool;
   std::vector<std::vector<std::byte>> out(4);
-  pool.parallel_for(4, [&](uint32_t i) { out[i] = animz::compress(clip, shared); });
+  pool.parallel_for(4, [&](uint32_t i) { out[i] = animz::offline::compress(clip, shared); });
   for (const auto& bytes : out) CHECK(bytes == expected);
 }

@@ -4,6 +4,7 @@
 #include "test_data.h"
 
 #include <animz/compression/compress.h>
+#include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 
 #include <stb_image.h>
@@ -256,13 +257,13 @@ TEST_CASE("viewer: the overlay is green at the default bound and red at a 5 cm b
 
 TEST_CASE("viewer: a compressed file opens beside its source, stays within its bound, and streams") {
   animz::test::require_file(animz::test::kKnight);
-  const animz::Import imported = animz::import_file(animz::test::kKnight);
-  const animz::Clip* walk = nullptr;
-  for (const animz::Clip& c : imported.clips)
+  const animz::offline::Import imported = animz::offline::import_file(animz::test::kKnight);
+  const animz::offline::Clip* walk = nullptr;
+  for (const animz::offline::Clip& c : imported.clips)
     if (c.name == "Walk") walk = &c;
   REQUIRE(walk != nullptr);
   fs::create_directories("viewer_out/file");
-  animz::write_file_atomic("viewer_out/file/walk.animz", animz::compress(*walk));
+  animz::offline::write_file_atomic("viewer_out/file/walk.animz", animz::offline::compress(*walk));
   // No --clip: the viewer finds the clip the file was made from.
   REQUIRE(run_viewer(quote(animz::test::kKnight) +
                          " --compressed viewer_out/file/walk.animz --headless --size 64x48 --frames 0:33:8 --out viewer_out/file",

@@ -5,6 +5,7 @@
 // Shape (as every command): options -> plan (inputs, imports, clip selection, output names) -> run (the pool)
 // -> report. The output bytes depend only on the clip and settings, never on -j or on scheduling.
 #include <animz/compression/compress.h>
+#include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 #include <animz/compression/task_pool.h>
 #include <unistd.h>

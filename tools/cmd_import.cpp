@@ -16,6 +16,8 @@
 
 namespace animz::cli {
 
+using namespace animz::offline;
+
 namespace {
 
 struct Row {

@@ -21,6 +21,8 @@
 
 namespace animz::cli {
 
+using namespace animz::offline;
+
 namespace {
 
 std::string bytes_text(double b) {

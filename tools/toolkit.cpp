@@ -1,6 +1,7 @@
 #include "toolkit.h"
 
 #include <animz/compression/compress.h>
+#include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 #include <animz/runtime/clip_sampler.h>
 

@@ -20,6 +20,9 @@
 
 namespace animz::cli {
 
+// The tool is built on the offline side (importers, codec, metric) throughout.
+using namespace animz::offline;
+
 // A whole .animz file in memory with its validated view. Held by pointer: the view points into bytes.
 struct AnimzFile {
   std::string path;

@@ -6,7 +6,7 @@
 
 #include "codec.h"
 
-namespace animz::codec {
+namespace animz::offline::codec {
 
 using namespace format;
 
@@ -162,4 +162,4 @@ void rotation_clip_range(float lo, float hi, TrackPlan& sub, uint32_t c) {
   sub.range_extent[c] = rotation_range_extent(uint32_t(qext));
 }
 
-}  // namespace animz::codec
+}  // namespace animz::offline::codec

@@ -8,7 +8,7 @@
 
 #include "quat_math.h"
 
-namespace animz {
+namespace animz::offline {
 
 int32_t Skeleton::find(const std::string& name) const {
   for (size_t i = 0; i < names.size(); ++i)
@@ -141,4 +141,4 @@ void local_to_object(const Skeleton& skeleton, const Transform* local, Transform
   }
 }
 
-}  // namespace animz
+}  // namespace animz::offline

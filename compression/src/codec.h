@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace animz::codec {
+namespace animz::offline::codec {
 
 // What the classification decided for one sub-track, and what every block needs of it.
 struct TrackPlan {
@@ -65,4 +65,4 @@ std::vector<uint8_t> write_block(const Plan& plan, uint32_t frames, const std::v
 std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const CompressSettings& settings,
                                   const std::vector<std::vector<uint8_t>>& blocks);
 
-}  // namespace animz::codec
+}  // namespace animz::offline::codec

@@ -13,7 +13,7 @@
 #include "quat_math.h"
 #include "rate_search.h"
 
-namespace animz {
+namespace animz::offline {
 
 using namespace format;
 using namespace codec;
@@ -365,4 +365,4 @@ std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settin
   return out;
 }
 
-}  // namespace animz
+}  // namespace animz::offline

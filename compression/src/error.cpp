@@ -5,7 +5,7 @@
 
 #include "metric_eval.h"
 
-namespace animz {
+namespace animz::offline {
 
 using codec::DTransform;
 using codec::DVec3;
@@ -134,4 +134,4 @@ double mesh_error(const SkinnedMesh& mesh, const Skeleton& skeleton, const Trans
   return worst;
 }
 
-}  // namespace animz
+}  // namespace animz::offline

@@ -1,12 +1,12 @@
 // Writes ACL's raw clip format (.acl.sjson, version 5) and picks a writer by extension (export_file).
-#include <animz/compression/compress.h>
 #include <animz/compression/export.h>
+#include <animz/compression/file_io.h>
 
 #include <cstdio>
 #include <cstring>
 #include <string_view>
 
-namespace animz {
+namespace animz::offline {
 namespace {
 
 constexpr double kCm = 100.0;  // the format is in centimetres, clips in metres
@@ -130,4 +130,4 @@ void export_file(const Clip& clip, const std::string& path) {
   write_file_atomic(path, bytes);
 }
 
-}  // namespace animz
+}  // namespace animz::offline

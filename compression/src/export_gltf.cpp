@@ -8,7 +8,7 @@
 #include <cstring>
 #include <sstream>
 
-namespace animz {
+namespace animz::offline {
 namespace {
 
 using Mat4 = std::array<double, 16>;  // column-major, as glTF stores matrices
@@ -196,4 +196,4 @@ std::vector<std::byte> to_gltf(const Clip& clip, bool binary) {
   return out;
 }
 
-}  // namespace animz
+}  // namespace animz::offline

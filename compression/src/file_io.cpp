@@ -16,7 +16,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-namespace animz {
+namespace animz::offline {
 
 namespace {
 
@@ -285,4 +285,4 @@ void write_file_atomic(const std::string& path, const std::vector<std::byte>& by
   if (::close(fd) != 0) throw Error(path + ": write failed: " + why(errno));
 }
 
-}  // namespace animz
+}  // namespace animz::offline

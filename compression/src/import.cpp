@@ -4,7 +4,7 @@
 #include <cctype>
 #include <filesystem>
 
-namespace animz {
+namespace animz::offline {
 
 Import import_file(const std::string& path, const ImportOptions& options) {
   std::string name = std::filesystem::path(path).filename().string();
@@ -24,4 +24,4 @@ Import import_file(const std::string& path, const ImportOptions& options) {
   return imported;
 }
 
-}  // namespace animz
+}  // namespace animz::offline

@@ -18,7 +18,7 @@
 
 #include "file_io.h"
 
-namespace animz {
+namespace animz::offline {
 namespace {
 
 constexpr double kCentimetre = 0.01;
@@ -654,4 +654,4 @@ Import import_acl_sjson(const std::string& path, const ImportOptions& options) {
   return reader.build(options);
 }
 
-}  // namespace animz
+}  // namespace animz::offline

@@ -18,7 +18,7 @@
 #include "file_io.h"
 #include "quat_math.h"
 
-namespace animz {
+namespace animz::offline {
 namespace {
 
 using qmath::DQuat;
@@ -427,4 +427,4 @@ Import import_bvh(const std::string& path, const ImportOptions& options) {
   return out;
 }
 
-}  // namespace animz
+}  // namespace animz::offline

@@ -23,7 +23,7 @@
 #include <optional>
 #include <sstream>
 
-namespace animz {
+namespace animz::offline {
 namespace {
 
 constexpr uint64_t kMaxSamples = uint64_t(1) << 26;  // frames x joints of one clip
@@ -1055,4 +1055,4 @@ Import import_gltf(const std::string& path, const ImportOptions& options) {
   }
 }
 
-}  // namespace animz
+}  // namespace animz::offline

@@ -5,7 +5,7 @@
 
 #include "metric_eval.h"
 
-namespace animz {
+namespace animz::offline {
 
 using codec::DTransform;
 
@@ -214,4 +214,4 @@ double Metric::joint_error(uint32_t joint, const Transform& raw_object, const Tr
   return std::sqrt(codec::max_error_sq(qmath::widen(raw_object), qmath::widen(lossy_object), points(joint)));
 }
 
-}  // namespace animz
+}  // namespace animz::offline

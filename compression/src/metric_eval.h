@@ -10,7 +10,7 @@
 
 #include "quat_math.h"
 
-namespace animz::codec {
+namespace animz::offline::codec {
 
 using qmath::DTransform;
 using qmath::DVec3;
@@ -117,4 +117,4 @@ struct Hierarchy {
   std::span<const uint32_t> subtree(uint32_t j) const { return {order.data() + begin[j], size[j]}; }
 };
 
-}  // namespace animz::codec
+}  // namespace animz::offline::codec

@@ -13,7 +13,7 @@
 #include <animz/compression/compress.h>
 #include <animz/compression/task_pool.h>
 
-namespace animz {
+namespace animz::offline {
 
 // Runs fn(i) for i in [0, n) on `threads` threads (0 = every core). Work is handed out one index at a time, so
 // results must depend on i alone; the first exception is rethrown on the caller's thread.
@@ -55,4 +55,4 @@ void parallel_for(uint32_t n, const CompressSettings& settings, Fn&& fn) {
     parallel_for(n, settings.threads, fn);
 }
 
-}  // namespace animz
+}  // namespace animz::offline

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace animz::qmath {
+namespace animz::offline::qmath {
 
 // Double-precision transform for the error metric: object-space positions of a clip several metres from the
 // origin lose 0.01 mm in float32, a tenth of the bound being measured.
@@ -92,4 +92,4 @@ inline Transform lerp(const Transform& a, const Transform& b, float t) {
   return {r, mix(a.translation, b.translation), mix(a.scale, b.scale)};
 }
 
-}  // namespace animz::qmath
+}  // namespace animz::offline::qmath

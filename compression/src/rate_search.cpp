@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace animz::codec {
+namespace animz::offline::codec {
 
 using namespace format;
 
@@ -192,4 +192,4 @@ BlockResult search_block(const SearchContext& ctx, uint32_t b, const std::vector
   return s.run(floor);
 }
 
-}  // namespace animz::codec
+}  // namespace animz::offline::codec

@@ -5,7 +5,7 @@
 #include "metric_eval.h"
 #include "quat_math.h"
 
-namespace animz::codec {
+namespace animz::offline::codec {
 
 // What a block's search needs from the clip, built once and shared by every block.
 struct SearchContext {
@@ -31,4 +31,4 @@ struct BlockResult {
 // every frame of the block. `floor` (empty, or one rate per track) sets minimum rates, for repairs.
 BlockResult search_block(const SearchContext& ctx, uint32_t b, const std::vector<uint8_t>& floor);
 
-}  // namespace animz::codec
+}  // namespace animz::offline::codec

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <exception>
 
-namespace animz {
+namespace animz::offline {
 
 struct TaskPool::Loop {
   const std::function<void(uint32_t)>* fn = nullptr;
@@ -126,4 +126,4 @@ void TaskPool::parallel_for(uint32_t n, const std::function<void(uint32_t)>& fn)
   if (loop.error) std::rethrow_exception(loop.error);
 }
 
-}  // namespace animz
+}  // namespace animz::offline

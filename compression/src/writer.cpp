@@ -7,7 +7,7 @@
 
 #include "codec.h"
 
-namespace animz::codec {
+namespace animz::offline::codec {
 
 using namespace format;
 
@@ -131,4 +131,4 @@ std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const Comp
   return std::move(w.out);
 }
 
-}  // namespace animz::codec
+}  // namespace animz::offline::codec

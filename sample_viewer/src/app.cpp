@@ -4,6 +4,8 @@
 
 #include "compressed_source.h"
 
+#include <animz/compression/file_io.h>
+
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -11,6 +13,8 @@
 #include <numbers>
 
 namespace animz::view {
+
+using namespace animz::offline;
 
 App::App(Options o, Scene scene) : options(std::move(o)), session(std::move(scene)) {}
 

@@ -14,6 +14,8 @@
 
 namespace animz::view {
 
+using namespace animz::offline;
+
 struct App {
   Options options;
   Session session;
@@ -54,7 +56,7 @@ struct App {
 };
 
 // Loads the source, applies the options (clip, --compressed, --compress) and prints the importer's notes to
-// stderr. Throws animz::Error or UsageError.
+// stderr. Throws animz::offline::Error or UsageError.
 std::unique_ptr<App> make_app(const Options& options, int width, int height);
 
 }  // namespace animz::view

@@ -1,5 +1,6 @@
 #include "compressed_source.h"
 
+#include <animz/compression/file_io.h>
 #include <animz/runtime/clip_sampler.h>
 
 #include <algorithm>
@@ -9,6 +10,8 @@
 #include <string_view>
 
 namespace animz::view {
+
+using namespace animz::offline;
 
 namespace {
 

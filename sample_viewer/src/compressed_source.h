@@ -13,7 +13,9 @@
 
 namespace animz::view {
 
-// Decodes `bytes` (a whole .animz file) for `clip`, the raw clip it was made from. Throws animz::Error when the
+using namespace animz::offline;
+
+// Decodes `bytes` (a whole .animz file) for `clip`, the raw clip it was made from. Throws animz::offline::Error when the
 // file does not open or does not fit the clip (joint or frame count).
 std::unique_ptr<PoseSource> decode_source(std::vector<std::byte> bytes, const Clip& clip, std::string label);
 
@@ -29,13 +31,13 @@ std::string compressed_label(float threshold);
 // with a ring of 4 blocks, reading path with pread when it is given, else the bytes in memory. sample(t) moves the
 // player to t (update for small steps, seek for jumps); a block not resident yet is a miss and the player's held
 // pose is drawn, unless wait_for_blocks (headless: deterministic frames), which polls until the player is
-// ready. Throws animz::Error when the streamer refuses the clip.
+// ready. Throws animz::offline::Error when the streamer refuses the clip.
 std::unique_ptr<PoseSource> stream_source(std::vector<std::byte> bytes, const std::string& path, const Clip& clip,
                                           std::string label, bool wait_for_blocks);
 
 // Index of the clip an .animz file was compressed from: among the clips with its joint and frame counts (and
 // skeleton hash, when any clip matches it), the one its decoded frames are closest to; -1 if none fits. Throws
-// animz::Error on a bad file. Cost: a few decoded frames per candidate.
+// animz::offline::Error on a bad file. Cost: a few decoded frames per candidate.
 int find_matching_clip(const std::vector<std::byte>& bytes, const std::vector<Clip>& clips);
 
 }  // namespace animz::view

@@ -1,7 +1,7 @@
 // animz-view: where a pose comes from. The viewer compares a "lossy" source (a compressed clip, decoded by the
 // runtime) against the raw clip; both sit behind this interface so the renderer, the error overlay and the
 // stats never care which codec, file or streamer produced the pose.
-// (Not animz::PoseSource from error.h, a std::function for measure_error; as_function() adapts to it.)
+// (Not animz::offline::PoseSource from error.h, a std::function for measure_error; as_function() adapts to it.)
 #pragma once
 
 #include <animz/compression/clip.h>
@@ -12,6 +12,8 @@
 #include <vector>
 
 namespace animz::view {
+
+using namespace animz::offline;
 
 // Streaming figures, when the source reads blocks through a streamer.
 struct StreamStats {
@@ -38,7 +40,7 @@ struct PoseSource {
   virtual PoseSource& analysis() { return *this; }
 };
 
-// The clip as imported: linear interpolation between frames (animz::sample_local), 40 bytes per joint-frame.
+// The clip as imported: linear interpolation between frames (animz::offline::sample_local), 40 bytes per joint-frame.
 class RawPoseSource final : public PoseSource {
  public:
   explicit RawPoseSource(const Clip& clip) : clip_(clip) {}
@@ -50,8 +52,8 @@ class RawPoseSource final : public PoseSource {
   const Clip& clip_;
 };
 
-// For animz::measure_error and friends. The source must outlive the function.
-inline animz::PoseSource as_function(PoseSource& source) {
+// For animz::offline::measure_error and friends. The source must outlive the function.
+inline animz::offline::PoseSource as_function(PoseSource& source) {
   return [&source](double t, Transform* out) { source.sample(t, out); };
 }
 

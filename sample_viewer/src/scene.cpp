@@ -11,6 +11,8 @@
 
 namespace animz::view {
 
+using namespace animz::offline;
+
 namespace {
 
 // Appends a capsule around segment a-b (a sphere when a == b) of radius r, rigidly skinned to joint.

@@ -11,6 +11,8 @@
 
 namespace animz::view {
 
+using namespace animz::offline;
+
 struct Scene {
   std::string path;
   std::vector<Clip> clips;
@@ -22,7 +24,7 @@ struct Scene {
   const SkinnedMesh& mesh(size_t clip) const { return meshes[mesh_of_clip[clip]]; }
 };
 
-// Imports path (animz::import_file) and pairs each clip with a mesh. Throws animz::Error.
+// Imports path (animz::offline::import_file) and pairs each clip with a mesh. Throws animz::offline::Error.
 Scene load_scene(const std::string& path, const ImportOptions& options = {});
 
 // A body of capsules around the bones of skeleton in its rest pose: one capsule per parent-child bone, rigidly

@@ -11,6 +11,8 @@
 
 namespace animz::view {
 
+using namespace animz::offline;
+
 void Playback::advance(double seconds, double duration) {
   if (!playing) return;
   time += seconds * speed;

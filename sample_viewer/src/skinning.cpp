@@ -6,6 +6,8 @@
 
 namespace animz::view {
 
+using namespace animz::offline;
+
 void skinning_palette(const Skeleton& skeleton, const SkinnedMesh& mesh, const Transform* local,
                       std::vector<Transform>& object, std::vector<glm::mat4>& palette) {
   const uint32_t n = skeleton.joint_count();

@@ -10,7 +10,9 @@
 
 namespace animz::view {
 
-// Object-space transforms from local ones (animz::local_to_object, the error metric's qvv composition) and the
+using namespace animz::offline;
+
+// Object-space transforms from local ones (animz::offline::local_to_object, the error metric's qvv composition) and the
 // skinning palette: palette[j] = object(j) * inverse_bind[j]. Cost: O(joints).
 void skinning_palette(const Skeleton& skeleton, const SkinnedMesh& mesh, const Transform* local,
                       std::vector<Transform>& object, std::vector<glm::mat4>& palette);

@@ -18,4 +18,7 @@ target_link_libraries(streaming_consumer PRIVATE animz::streaming)
 if(TARGET animz::compression)
   add_executable(compression_consumer compression_consumer.cpp)
   target_link_libraries(compression_consumer PRIVATE animz::compression)
+  # The codec alone (clip model, metric, compressor): no importer, so nothing of glm or TinyGLTF.
+  add_executable(codec_consumer compression_consumer.cpp)
+  target_link_libraries(codec_consumer PRIVATE animz::codec)
 endif()

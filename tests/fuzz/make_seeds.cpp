@@ -2,6 +2,7 @@
 // procedural walk (assets/procedural_walk.bvh) and the CMU capture 01_01.bvh (Debian assimp-testmodels).
 //   animz_fuzz_seeds OUT_DIR      (docs/fuzzing.md; the committed seeds are in tests/fuzz/corpus/)
 #include <animz/compression/compress.h>
+#include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include "../clip_surgery.h"
 
 using namespace animz;
+using namespace animz::offline;
 using animz::test::first_joints;
 using animz::test::frames;
 

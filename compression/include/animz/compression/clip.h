@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace animz {
+namespace animz::offline {
 
 // Thrown by importers, validation and the compressor. The message names the file (or clip), where, and what
 // is wrong, e.g. "walk.bvh:12: expected OFFSET, found 'CHANNELS'".
@@ -91,4 +91,4 @@ void sample_local(const Clip& clip, double t, Wrap wrap, Transform* out);
 // ACL's error metric does) from local ones. out may not alias local. Cost: O(joints).
 void local_to_object(const Skeleton& skeleton, const Transform* local, Transform* out);
 
-}  // namespace animz
+}  // namespace animz::offline

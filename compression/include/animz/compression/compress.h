@@ -2,7 +2,6 @@
 #pragma once
 
 #include <animz/compression/clip.h>
-#include <animz/compression/file_io.h>  // read_file, write_file_atomic (they lived here first)
 #include <animz/compression/mesh.h>
 #include <animz/compression/metric.h>
 
@@ -11,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace animz {
+namespace animz::offline {
 
 class TaskPool;
 
@@ -68,4 +67,4 @@ inline constexpr uint64_t kMaxDepthSum = 4'000'000;
 // points per joint), in parallel over 16-frame blocks; memory O(joints x (frames + 16 x threads) + mesh points).
 std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settings = {}, CompressStats* stats = nullptr);
 
-}  // namespace animz
+}  // namespace animz::offline

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <functional>
 
-namespace animz {
+namespace animz::offline {
 
 // ACL's metric for one joint (MetricKind::Joint): the largest displacement (metres) of three virtual vertices at
 // shell_distance along its local axes, given its raw and lossy object-space transforms. Cost: a few dozen flops.
@@ -54,4 +54,4 @@ ErrorReport measure_error(const Clip& raw, const PoseSource& lossy, bool midpoin
 double mesh_error(const SkinnedMesh& mesh, const Skeleton& skeleton, const Transform* raw_local,
                   const Transform* lossy_local, uint32_t* worst_vertex = nullptr);
 
-}  // namespace animz
+}  // namespace animz::offline

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace animz {
+namespace animz::offline {
 
 // ACL's raw clip format, version 5: centimetres, every bone keyed at every frame (rotation, translation and
 // scale), the rest pose as bind pose, vertex_distance = the joint's shell distance. Floats are printed with 9
@@ -24,4 +24,4 @@ std::vector<std::byte> to_gltf(const Clip& clip, bool binary);
 // Throws Error naming the path for an unknown extension or a failed write.
 void export_file(const Clip& clip, const std::string& path);
 
-}  // namespace animz
+}  // namespace animz::offline

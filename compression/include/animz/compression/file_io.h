@@ -1,5 +1,5 @@
 // animz offline side: reading and writing whole files the way every tool does, safe for hostile inputs and
-// careful with the user's files (docs/files.md). All of it throws animz::Error with one line "path: problem".
+// careful with the user's files (docs/files.md). All of it throws animz::offline::Error with one line "path: problem".
 #pragma once
 
 #include <cstddef>
@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace animz {
+namespace animz::offline {
 
 // Largest file read_file reads by default: 4 GiB, the most an .animz file can hold (u32 block offsets).
 inline constexpr uint64_t kMaxReadBytes = uint64_t(1) << 32;
@@ -41,4 +41,4 @@ void write_file_atomic(const std::string& path, const std::vector<std::byte>& by
 // The temporary-file prefix write_file_atomic uses for path's file name NAME: ".NAME.animz-tmp.".
 std::string temp_file_prefix(const std::string& name);
 
-}  // namespace animz
+}  // namespace animz::offline

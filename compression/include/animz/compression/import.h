@@ -1,5 +1,5 @@
 // animz compression: importers for glTF 2.0, BVH motion capture and ACL's raw clip format (.acl.sjson).
-// Every importer throws animz::Error with "file: where: what" on bad input and never crashes.
+// Every importer throws animz::offline::Error with "file: where: what" on bad input and never crashes.
 #pragma once
 
 #include <animz/compression/clip.h>
@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace animz {
+namespace animz::offline {
 
 struct ImportOptions {
   // Resampling rate for glTF; 0 keeps each clip's own rate when its keyframes are uniformly spaced, else 30 Hz.
@@ -44,4 +44,4 @@ Import import_bvh(const std::string& path, const ImportOptions& options = {});
 // Decimal or binary-exact; centimetres become metres and each bone's vertex_distance its shell distance.
 Import import_acl_sjson(const std::string& path, const ImportOptions& options = {});
 
-}  // namespace animz
+}  // namespace animz::offline

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace animz {
+namespace animz::offline {
 
 // A skinned triangle mesh, in the skeleton's object space (metres), for the viewer and the mesh error metric.
 // It skins as glTF defines: v' = sum of weight * object(joint) * inverse_bind[joint] * v. When the file's rest pose
@@ -23,4 +23,4 @@ struct SkinnedMesh {
   std::vector<std::array<float, 16>> inverse_bind;
 };
 
-}  // namespace animz
+}  // namespace animz::offline

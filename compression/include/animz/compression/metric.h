@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-namespace animz {
+namespace animz::offline {
 
 enum class MetricKind : uint8_t {
   Auto,    // Mesh when a mesh is given, otherwise Joint
@@ -93,4 +93,4 @@ class Metric {
   std::vector<size_t> all_first_{0}, search_first_{0};
 };
 
-}  // namespace animz
+}  // namespace animz::offline

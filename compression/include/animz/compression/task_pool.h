@@ -10,7 +10,7 @@
 #include <thread>
 #include <vector>
 
-namespace animz {
+namespace animz::offline {
 
 class TaskPool {
  public:
@@ -43,4 +43,4 @@ class TaskPool {
   std::vector<std::thread> workers_;
 };
 
-}  // namespace animz
+}  // namespace animz::offline
