@@ -8,6 +8,7 @@ set(ANIMZ_COMPRESSION_INCLUDE
 
 add_library(animz_codec
   src/clip.cpp
+  src/additive.cpp
   src/error.cpp
   src/metric.cpp
   src/compress.cpp

@@ -703,3 +703,34 @@ TEST_CASE("--mesh: an sjson clip with no mesh of its own is compressed and verif
   CHECK(contains(r.err, "has no joint of that name"));
   CHECK_FALSE(fs::exists(s / "x.animz"));
 }
+
+TEST_CASE("--additive-base: the knight's Attack over Idle's first frame; bad bases are one clear line") {
+  animz::test::require_file(animz::test::kKnight);
+  Scratch s("additive_base");
+  const std::string k = animz::test::kKnight;
+  Run r = run_animz(s, {"compress", k, "--clip", "Attack", "--additive-base", k + ":Idle@0", "-o", s / "a.animz",
+                        "--json", s / "a.json"});
+  REQUIRE(r.code == 0);
+  const nlohmann::json doc = nlohmann::json::parse(read_text(s / "a.json"));
+  CHECK(doc["clips"][0]["max_error_mm"].get<double>() <= 0.1);  // measured over the base, as applied
+  r = run_animz(s, {"info", s / "a.animz"});
+  CHECK(r.code == 0);
+  CHECK(contains(r.out, "additive"));
+  CHECK(contains(r.out, "default (identity)"));
+  // Bad bases: another skeleton, an unknown clip, a file of several clips with none named, a time past the end, a
+  // time that is not a number. Each is one line naming the base, and nothing is written.
+  const std::string bvh = animz::test::kBvhDir + "/01_01.bvh";
+  struct Bad { std::string spec, message; int code; };
+  for (const Bad& b : {Bad{bvh, "the base has 31 joints, the clip 51", 1},
+                       Bad{k + ":Jump", "no clip named 'Jump'", 1},
+                       Bad{k, "name one as FILE:CLIP", 1},
+                       Bad{k + ":Idle@9", "outside the clip 'Idle'", 1},
+                       Bad{k + ":Idle@soon", "'soon' after '@' is not a time in seconds", 2}}) {
+    CAPTURE(b.spec);
+    r = run_animz(s, {"compress", k, "--clip", "Attack", "--additive-base", b.spec, "-o", s / "bad.animz"});
+    CHECK(r.code == b.code);
+    CHECK(contains(r.err, b.message));
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') <= (b.code == 2 ? 2 : 1));
+    CHECK_FALSE(fs::exists(s / "bad.animz"));
+  }
+}

@@ -5,6 +5,7 @@
 //
 // No test asserts a wall-clock limit: waits for asynchronous readiness poll with a generous timeout that only
 // guards against a hang.
+#include <animz/compression/additive.h>
 #include <animz/compression/compress.h>
 #include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
@@ -874,4 +875,27 @@ TEST_CASE("streaming: a 20-minute cinematic plays from a streamed file, exact at
   CHECK(c.peak_resident_bytes <= bound);
   CHECK(c.failures == 0);
   CHECK(c.blocks_read >= v.block_count());
+}
+
+TEST_CASE("streaming: an additive clip (no skeleton, no rest pose) streams like any other, bit for bit") {
+  const Clip clip = first_frames(bvh("01_01.bvh"), 600);
+  std::vector<Transform> base(clip.joint_count());
+  sample_local(clip, 0.0, Wrap::Clamp, base.data());  // relative to its own first frame
+  CompressSettings s;
+  s.embed_skeleton = false;  // an additive clip's default sub-tracks are the identity: no rest pose is needed
+  s.additive_base = base;
+  const std::vector<std::byte> bytes = compress(make_additive(clip, base, "01_01@0"), s);
+  TempFile file("stream_additive", bytes);
+  Reference ref(bytes);
+  REQUIRE(ref.view.additive());
+  REQUIRE_FALSE(ref.view.has_skeleton());
+  for (Kind kind : {Kind::Memory, Kind::Streamed}) {
+    CAPTURE(kind_name(kind));
+    Rig rig(make_source(kind, bytes, file.path));
+    PlayerOptions o;
+    o.looping = Looping::Clamp;
+    auto p = rig.player(o);
+    CHECK(play_exact(*p, ref, int(ref.view.duration() * 60) + 10, 1.0 / 60, [](int) { return 1.0f; }) == 0);
+    CHECK(rig.streamer.counters().failures == 0);
+  }
 }

@@ -4,6 +4,7 @@
 //
 // Shape (as every command): options -> plan (inputs, imports, clip selection, output names) -> run (the pool)
 // -> report. The output bytes depend only on the clip and settings, never on -j or on scheduling.
+#include <animz/compression/additive.h>
 #include <animz/compression/compress.h>
 #include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
@@ -12,6 +13,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -36,7 +38,7 @@ using Clock = std::chrono::steady_clock;
 
 struct Options {
   std::vector<std::string> inputs, clips;
-  std::string out, rotation = "largest", csv, json;
+  std::string out, rotation = "largest", csv, json, additive_base;
   ErrorOptions error;
   ImportOptions import;
   CompressSettings settings;
@@ -50,6 +52,57 @@ struct Job {
   uint32_t clip = 0;
   std::string output;
 };
+
+// --additive-base FILE[:CLIP[@TIME]]: the pose every clip is stored relative to (docs/additive.md).
+struct AdditiveBase {
+  std::string spec;               // as given, for messages
+  Skeleton skeleton;
+  std::vector<Transform> pose;    // empty without --additive-base
+};
+
+// Splits FILE[:CLIP[@TIME]] (also FILE@TIME): a path that exists is a FILE whatever it holds. Throws UsageError
+// for a TIME that is not a number.
+void split_base(const std::string& spec, std::string& file, std::string& clip, std::optional<double>& time) {
+  std::string s = spec;
+  const size_t at = s.rfind('@'), colon = s.rfind(':');
+  if (!fs::exists(s) && at != std::string::npos && (colon == std::string::npos || at > colon)) {
+    const std::string t = s.substr(at + 1);
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || end != t.c_str() + t.size() || !std::isfinite(v))
+      throw UsageError("--additive-base " + spec + ": '" + t + "' after '@' is not a time in seconds");
+    time = v;
+    s.resize(at);
+  }
+  file = s;
+  if (const size_t c = s.rfind(':'); !fs::exists(s) && c != std::string::npos) file = s.substr(0, c), clip = s.substr(c + 1);
+}
+
+// Imports the base and samples its pose. Throws Error naming the spec.
+AdditiveBase load_base(const std::string& spec, const ImportOptions& options) {
+  AdditiveBase base;
+  base.spec = spec;
+  std::string file, name;
+  std::optional<double> time;
+  split_base(spec, file, name, time);
+  const Import imported = import_file(file, options);
+  std::string names;
+  for (const Clip& c : imported.clips) names += (names.empty() ? "" : ", ") + c.name;
+  const Clip* clip = nullptr;
+  for (const Clip& c : imported.clips)
+    if (name.empty() ? imported.clips.size() == 1 : c.name == name) clip = &c;
+  if (!clip && name.empty())
+    throw Error(spec + ": the file has " + std::to_string(imported.clips.size()) + " clips (" + names +
+                "): name one as FILE:CLIP");
+  if (!clip) throw Error(spec + ": no clip named '" + name + "' (the file has " + names + ")");
+  const double t = time.value_or(0.0);
+  if (t < 0.0 || t > double(clip->duration()) + 0.5 / double(clip->sample_rate))
+    throw Error(spec + ": " + fixed(t, 4) + " s is outside the clip '" + clip->name + "' (0 to " +
+                fixed(clip->duration(), 4) + " s)");
+  base.skeleton = clip->skeleton;
+  base.pose = base_pose(*clip, t, spec);
+  return base;
+}
 
 struct Plan {
   std::vector<std::string> files;
@@ -135,6 +188,10 @@ Parser make_parser(Options& o) {
   p.number("--bvh-unit", "M", "a length in metres", "metres per BVH unit (default: guessed from the height)",
            &o.import.bvh_unit, Positive);
   p.number("-j", "N", "a whole number", "threads (default 0: every core; same output for any N)", &o.jobs, NonNegative);
+  p.text("--additive-base", "FILE[:CLIP[@TIME]]",
+         "store every clip as an additive clip relative to the pose of CLIP (the file's only clip if not named) at\n"
+         "TIME seconds from its first frame (default 0); the error bound holds for that base with the clip applied",
+         &o.additive_base);
   p.flag("--page-aligned", "start every block on a 4 KiB page (memory mapping, streaming)", &o.page_aligned);
   p.flag("--no-skeleton", "leave out joint names, parents and rest pose (the engine supplies them)", &o.no_skeleton);
   p.choice("--rotation-format", "largest|w", "drop the largest quaternion component (default) or W", {"largest", "w"},
@@ -185,7 +242,7 @@ Plan plan(const Options& o, TaskPool& pool) {
 
 // Every job on the pool, biggest clips first so the last ones to finish are short. Writes each output as soon
 // as it is compressed.
-std::vector<Result> run(const Options& o, Plan& plan, TaskPool& pool, Progress& progress) {
+std::vector<Result> run(const Options& o, Plan& plan, TaskPool& pool, Progress& progress, const AdditiveBase& base) {
   std::vector<Result> results(plan.jobs.size());
   std::vector<size_t> order(plan.jobs.size());
   std::iota(order.begin(), order.end(), size_t(0));
@@ -213,6 +270,11 @@ std::vector<Result> run(const Options& o, Plan& plan, TaskPool& pool, Progress& 
       const std::optional<SkinnedMesh> mesh = o.error.mesh_for(clip, plan.imports[job.file], plan.files[job.file]);
       clip_settings.mesh = mesh ? &*mesh : nullptr;
       clip_settings.metric = o.error.kind(mesh.has_value(), plan.files[job.file]);
+      if (!base.pose.empty()) {
+        check_same_skeleton(clip.skeleton, base.skeleton, base.spec);
+        clip = make_additive(clip, base.pose, base.spec);
+        clip_settings.additive_base = base.pose;
+      }
       CompressStats stats;
       const std::vector<std::byte> bytes = compress(clip, clip_settings, &stats);
       if (job.output == "-") {
@@ -273,8 +335,12 @@ int cmd_compress(std::span<const std::string> args) {
   const auto start = Clock::now();
   TaskPool pool(o.jobs);
   Plan pl;
+  AdditiveBase base;
   try {
     o.error.load_mesh();
+    if (!o.additive_base.empty()) base = load_base(o.additive_base, o.import);
+  } catch (const UsageError& e) {
+    return p.usage_error(e.what());
   } catch (const Error& e) {
     std::cerr << "animz compress: " << e.what() << "\n";
     return kExitFailure;
@@ -301,7 +367,7 @@ int cmd_compress(std::span<const std::string> args) {
   Progress progress(!o.quiet && o.out != "-", jobs.size(), total_raw);
   std::vector<Result> results;
   try {
-    results = run(o, pl, pool, progress);
+    results = run(o, pl, pool, progress, base);
   } catch (const std::exception& e) {
     progress.clear();
     std::cerr << "animz compress: " << e.what() << "\n";

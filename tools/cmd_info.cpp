@@ -164,7 +164,8 @@ void print_text(const AnimzFile& file, const Info& info) {
   std::printf("  rotation format  %s\n", (v.flags() & format::kFlagDropLargest)
                                              ? "drop the largest component (2 bits per block say which)"
                                              : "drop W (rebuilt from x, y, z)");
-  std::printf("  sub-tracks       %u: %u default (rest pose), %u constant, %u animated\n", sub_tracks, defaults,
+  std::printf("  sub-tracks       %u: %u default (%s), %u constant, %u animated\n", sub_tracks, defaults,
+              v.additive() ? "identity" : "rest pose",
               v.constant_count(), v.animated_count());
   std::printf("  skeleton hash    %016" PRIx64 "\n", v.skeleton_hash());
   const double raw = double(v.frame_count()) * v.joint_count() * 40.0;

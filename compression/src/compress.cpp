@@ -1,5 +1,6 @@
 #include <animz/compression/compress.h>
 #include <animz/compression/error.h>
+#include <animz/runtime/additive.h>
 #include <animz/runtime/clip_sampler.h>
 #include <animz/runtime/detail/quantize.h>
 
@@ -51,6 +52,22 @@ void store_constant_rotation(const float q[4], TrackPlan& s, float decoded[4]) {
   detail::rebuild_rotation(s.value, big, decoded);
 }
 
+// The base an additive clip is measured over: one finite transform per joint, unit rotations, for an additive clip.
+void check_additive_base(const Clip& clip, std::span<const Transform> base) {
+  const std::string what = clip.name.empty() ? "clip" : clip.name;
+  if (!clip.additive) throw Error(what + ": an additive base was given for a clip that is not additive (make_additive)");
+  if (base.size() != clip.joint_count())
+    throw Error(what + ": the additive base has " + std::to_string(base.size()) + " transforms, the clip " +
+                std::to_string(clip.joint_count()) + " joints");
+  Clip pose;
+  pose.skeleton = clip.skeleton;
+  pose.frame_count = 1;
+  pose.sample_rate = clip.sample_rate;
+  pose.samples.assign(base.begin(), base.end());
+  pose.joint_error = clip.joint_error;
+  validate(pose, what + ": additive base");
+}
+
 class Compressor {
  public:
   Compressor(const Clip& clip, const CompressSettings& settings, const Metric& metric, const Hierarchy& hierarchy)
@@ -72,6 +89,7 @@ class Compressor {
     }
     raw_.resize(n);
     lossy_.resize(n);
+    for (const Transform& t : settings.additive_base) ctx_.additive_base.push_back(qmath::widen(t));
   }
 
   std::vector<std::byte> run(CompressStats* stats) {
@@ -198,8 +216,10 @@ class Compressor {
     std::reverse(ancestors_.begin(), ancestors_.end());
     const std::span<const uint32_t> tree = hierarchy_.subtree(j);
     for (uint32_t f = 0; f < plan_.frames; ++f) {
-      auto raw = [&](uint32_t k) { return qmath::widen(clip_.at(f, k)); };
-      auto lossy = [&](uint32_t k) { return qmath::widen(k == j ? with_sub(decided(f, k), s, v) : decided(f, k)); };
+      auto raw = [&](uint32_t k) { return over_base(ctx_.additive_base, k, qmath::widen(clip_.at(f, k))); };
+      auto lossy = [&](uint32_t k) {
+        return over_base(ctx_.additive_base, k, qmath::widen(k == j ? with_sub(decided(f, k), s, v) : decided(f, k)));
+      };
       compose_joints(parents, ancestors_, raw, raw_.data(), true);
       compose_joints(parents, ancestors_, lossy, lossy_.data(), false);
       for (uint32_t k : tree) {
@@ -282,6 +302,7 @@ class Compressor {
       ClipSampler sampler;
       if (sampler.init(view, {}, clip_.skeleton.rest) != Status::Ok) throw Error(clip_.name + ": internal error: sampler");
       std::vector<Transform> lossy(n), raw(n);
+      const std::span<const Transform> base = settings_.additive_base;
       std::vector<DTransform> ro(n), lo(n);
       Worst& w = block_worst[b];
       const uint32_t begin = 2 * b * kBlockFrames, end = std::min(steps, 2 * (b + 1) * kBlockFrames);
@@ -290,6 +311,11 @@ class Compressor {
         if (sampler.sample(t, Looping::Clamp, Rounding::None, lossy) != Status::Ok) throw Error(clip_.name + ": internal error: decode");
         if (step & 1u) sample_local(clip_, t, Wrap::Clamp, raw.data());
         else std::copy_n(&clip_.at(step / 2, 0), n, raw.data());
+        // An additive clip is measured where it is seen: over its base, applied as the runtime applies it.
+        if (!base.empty()) {
+          if (AdditiveJob{base, raw, 1.0f, raw}.run() != Status::Ok || AdditiveJob{base, lossy, 1.0f, lossy}.run() != Status::Ok)
+            throw Error(clip_.name + ": internal error: additive job");
+        }
         compose_all(parents, [&](uint32_t k) { return qmath::widen(raw[k]); }, ro.data(), true);
         compose_all(parents, [&](uint32_t k) { return qmath::widen(lossy[k]); }, lo.data(), true);
         for (uint32_t j = 0; j < n; ++j) {
@@ -357,6 +383,7 @@ std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settin
                 "depth is " + std::to_string(hierarchy.depth_sum) + ", past the limit of " +
                 std::to_string(kMaxDepthSum) + " (a chain longer than 2,828 joints is; real rigs stay under 20,000)");
   if (settings.mesh) validate(*settings.mesh, clip.skeleton, clip.name.empty() ? "mesh" : clip.name + ": mesh");
+  if (!settings.additive_base.empty()) check_additive_base(clip, settings.additive_base);
   const Metric metric(clip.skeleton, clip.joint_error, settings.metric, settings.mesh,
                       clip.name.empty() ? "mesh" : clip.name + ": mesh");
   Compressor c(clip, settings, metric, hierarchy);

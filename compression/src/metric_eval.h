@@ -66,6 +66,14 @@ inline DTransform compose(const DTransform* parent, const DTransform& local, boo
   return normalize ? qmath::compose(*parent, local) : qmath::compose_unnormalized(*parent, local);
 }
 
+// What the metric measures of joint k's local transform x: x itself, or for an additive clip compressed over a
+// base pose, the base with x applied (AdditiveJob's formulation at weight 1, in double; docs/additive.md).
+inline DTransform over_base(const std::vector<DTransform>& base, uint32_t k, const DTransform& x) {
+  if (base.empty()) return x;
+  const DTransform& b = base[k];
+  return {qmath::mul(b.q, x.q), {b.t.x + x.t.x, b.t.y + x.t.y, b.t.z + x.t.z}, {b.s.x * x.s.x, b.s.y * x.s.y, b.s.z * x.s.z}};
+}
+
 // The local-to-object loop: object[k] for every k of `joints` (parents listed before children; a parent outside
 // the list must already be in object), from local(k).
 template <typename Local>

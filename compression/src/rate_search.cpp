@@ -42,7 +42,7 @@ class BlockSearch {
     scratch_.resize(size_t(frames_) * joints_);
     std::vector<DTransform> raw(joints_);
     for (uint32_t f = 0; f < frames_; ++f) {
-      compose_all(parents_, [&](uint32_t k) { return qmath::widen(clip_.at(first_ + f, k)); }, raw.data(), true);
+      compose_all(parents_, [&](uint32_t k) { return lift(k, qmath::widen(clip_.at(first_ + f, k))); }, raw.data(), true);
       for (uint32_t j = 0; j < joints_; ++j) {
         const Placement x = placement(raw[j]);
         DVec3* out = &raw_point_[size_t(f) * points_ + ctx_.point_first[j]];
@@ -58,7 +58,7 @@ class BlockSearch {
     }
     for (uint32_t f = 0; f < frames_; ++f) {
       const size_t at = size_t(f) * joints_;
-      compose_all(parents_, [&](uint32_t k) { return local_[at + k]; }, &object_[at], false);
+      compose_all(parents_, [&](uint32_t k) { return lift(k, local_[at + k]); }, &object_[at], false);
     }
   }
 
@@ -89,6 +89,9 @@ class BlockSearch {
   }
 
  private:
+  // What the metric sees of joint k's local transform (an additive clip: applied over its base).
+  DTransform lift(uint32_t k, const DTransform& x) const { return over_base(ctx_.additive_base, k, x); }
+
   // Writes an encoding's decoded values into track i's joint in every frame of `local`.
   void apply(uint32_t i, const EncodedTrack& e, std::vector<DTransform>& local) const {
     const uint32_t sub = plan_.animated[i], j = sub / 3, s = sub % 3;
@@ -125,7 +128,7 @@ class BlockSearch {
         const int32_t p = parents_[k];
         const DTransform* parent = p < 0 ? nullptr : (k == j ? &object_[at + size_t(p)] : &scratch_[at + size_t(p)]);
         DTransform& o = scratch_[at + k];
-        o = compose(parent, k == j ? l : local_[at + k], false);
+        o = compose(parent, lift(k, k == j ? l : local_[at + k]), false);
         const std::span<const Metric::Point> points = metric.search_points(k);
         if (points.empty()) continue;
         const double limit = ctx_.threshold[k] * ctx_.threshold[k] * budget * budget;
@@ -166,8 +169,8 @@ class BlockSearch {
   void recompute_subtree(uint32_t j) {
     for (uint32_t f = 0; f < frames_; ++f) {
       const size_t at = size_t(f) * joints_;
-      compose_joints(parents_, ctx_.hierarchy->subtree(j), [&](uint32_t k) { return local_[at + k]; }, &object_[at],
-                     false);
+      compose_joints(parents_, ctx_.hierarchy->subtree(j), [&](uint32_t k) { return lift(k, local_[at + k]); },
+                     &object_[at], false);
     }
   }
 

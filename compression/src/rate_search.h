@@ -17,6 +17,7 @@ struct SearchContext {
   std::vector<Transform> base_local;            // per joint: rest or constant values, as decoded
   std::vector<int32_t> track_of;                // per sub-track: its animated track index, or -1
   std::vector<double> threshold;                // per joint, metres, with the search's safety margin
+  std::vector<DTransform> additive_base;        // per joint: the pose an additive clip is measured over, or empty
   SearchOrder order = SearchOrder::RootToLeaf;
   double first_pass_budget = 0.8;               // share of each threshold the first pass may spend (measured best)
 };

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,11 @@ struct CompressSettings {
   // A skinned mesh of the clip's skeleton (joint indices and inverse_bind per clip joint), not owned; it must
   // outlive the call. The metric then bounds the displacement of its vertices.
   const SkinnedMesh* mesh = nullptr;
+  // An additive clip (Clip::additive, e.g. from make_additive) is measured over this base pose, one local
+  // transform per joint (the clip's skeleton), applied as AdditiveJob applies it at weight 1: the error bound
+  // then holds for the base with the additive applied, in object space (and on the mesh). Empty: an additive
+  // clip is measured as it is, as a pose of its own. Not owned; must outlive the call.
+  std::span<const Transform> additive_base;
 };
 
 struct CompressStats {
