@@ -14,6 +14,7 @@
 #include <animz/runtime/clip_sampler.h>
 
 using namespace animz;
+using namespace animz::offline;
 using namespace animz::bench;
 
 namespace {

@@ -18,6 +18,7 @@
 #include "codec_test_util.h"
 
 using namespace animz;
+using namespace animz::offline;
 using namespace animz::test;
 
 namespace {

@@ -4,7 +4,7 @@
 
 #include "quat_math.h"
 
-namespace animz {
+namespace animz::offline {
 
 void check_same_skeleton(const Skeleton& clip, const Skeleton& base, const std::string& what) {
   if (clip.joint_count() != base.joint_count())
@@ -60,4 +60,4 @@ Clip make_additive(const Clip& clip, std::span<const Transform> base, const std:
   return out;
 }
 
-}  // namespace animz
+}  // namespace animz::offline

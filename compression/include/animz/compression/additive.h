@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace animz {
+namespace animz::offline {
 
 // Throws Error "what: ..." unless `base` has the clip skeleton's joints: the same count, names and parents
 // (rest poses may differ: a pose is all that is taken from the base). Cost: O(joints).
@@ -28,4 +28,4 @@ std::vector<Transform> base_pose(const Clip& base, double t, const std::string& 
 // reaches the clip's scale), or a base value is not finite. Cost: O(frames x joints).
 Clip make_additive(const Clip& clip, std::span<const Transform> base, const std::string& what);
 
-}  // namespace animz
+}  // namespace animz::offline
