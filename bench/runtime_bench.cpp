@@ -182,7 +182,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
   // clip keeps its block: its playback figures count no decode.
   auto evict_buffers = [&] {
     if (view.block_count() == 2)
-      check(sampler.seek((format::kBlockFrames - 0.5) / rate, Looping::Clamp, Rounding::None, pose), "seek");
+      check(sampler.seek((view.block_frames() - 0.5) / rate, Looping::Clamp, Rounding::None, pose), "seek");
   };
 
   // Forward playback at every frame time, in pieces of kPosesPerPiece frames (4 blocks' worth).
@@ -276,7 +276,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
     };
     auto evict_kept = [&] {
       if (view.block_count() == 2)
-        check(kept.seek((format::kBlockFrames - 0.5) / rate, Looping::Clamp, Rounding::None, pose), "seek");
+        check(kept.seek((view.block_frames() - 0.5) / rate, Looping::Clamp, Rounding::None, pose), "seek");
     };
     r.set(kForwardKept, measure_passes(forward, evict_kept, pieces(frames, kPosesPerPiece), budget_ns));
     auto seeks = [&](uint32_t c) {

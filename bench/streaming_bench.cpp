@@ -56,6 +56,8 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+using Status = animz::streaming::Status;  // every status here comes from the streamer
+
 struct Config {
   double seconds = 10.0;
   uint32_t max_players = 32768;
@@ -347,7 +349,7 @@ void game_thread_cost(const Config& cfg, const std::string& path, int count) {
 void read_cost(const std::string& path) {
   const std::vector<std::byte> bytes = read_file(path);
   ClipView view;
-  if (ClipView::open(bytes, view) != Status::Ok) die("open " + path);
+  if (ClipView::open(bytes, view) != animz::Status::Ok) die("open " + path);
   std::vector<uint32_t> order(view.block_count());
   for (uint32_t b = 0; b < view.block_count(); ++b) order[b] = b;
   std::shuffle(order.begin(), order.end(), std::mt19937(42));

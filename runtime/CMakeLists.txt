@@ -2,6 +2,7 @@
 add_library(animz_runtime
   src/checksum.cpp
   src/clip_view.cpp
+  src/inspect.cpp
   src/block_decoder.cpp
   src/block_kernels.cpp
   src/block_kernels_avx2.cpp

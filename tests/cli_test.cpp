@@ -2,8 +2,10 @@
 // clips, exit codes and messages for wrong arguments and damaged files, and atomic output.
 #include <animz/compression/import.h>
 #include <animz/runtime/checksum.h>
+#include <animz/runtime/detail/header_layout.h>
 #include <animz/runtime/clip_view.h>
 #include <animz/runtime/format.h>
+#include <animz/runtime/inspect.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -363,7 +365,7 @@ Layout layout_of(const std::string& b) {
   l.joints = v.joint_count();
   for (uint32_t j = 0; j < l.joints; ++j)
     for (uint32_t s = 0; s < 3; ++s) l.kinds.push_back(v.kind(j, s));
-  const animz::ClipView::SectionSizes sz = v.section_sizes();
+  const animz::inspect::SectionSizes sz = animz::inspect::section_sizes(v);
   l.ranges = sz.header + sz.records + sz.kinds + sz.constants;  // the constants' floats end where ranges start
   l.constants = l.ranges - v.constant_count() * 12;
   l.skeleton = v.has_skeleton() ? l.ranges + sz.clip_ranges + sz.block_index : 0;

@@ -4,6 +4,7 @@
 #include <animz/compression/compress.h>
 #include <animz/compression/file_io.h>
 #include <animz/runtime/checksum.h>
+#include <animz/runtime/detail/header_layout.h>
 
 #include <cmath>
 #include <cstring>

@@ -5,6 +5,7 @@
 #include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 #include <animz/runtime/clip_view.h>
+#include <animz/runtime/detail/header_layout.h>
 
 #include <fcntl.h>
 #include <sys/file.h>

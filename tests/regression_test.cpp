@@ -59,11 +59,11 @@ void stream_all(const std::string& dir, bool must_exist) {
   for (const auto& f : files) {
     CAPTURE(f.string());
     const animz::fuzz::StreamOutcome out = animz::fuzz::run_streaming(read_bytes(f), scratch);
-    INFO("open: " << std::string(animz::describe(out.open[0])) << ", poses " << out.poses_ok << " ok / "
+    INFO("open: " << std::string(animz::streaming::describe(out.open[0])) << ", poses " << out.poses_ok << " ok / "
                   << out.poses_failed << " failed");
     CHECK(out.violation == nullptr);
     if (out.violation) MESSAGE(std::string(out.violation));
-    opened += out.open[0] == animz::Status::Ok;
+    opened += out.open[0] == animz::streaming::Status::Ok;
     poses += out.poses_ok;
   }
   std::filesystem::remove(scratch);

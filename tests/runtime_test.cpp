@@ -3,8 +3,10 @@
 // checksums, bad input, and no allocation after init (this executable replaces the global operator new).
 #include <animz/compression/file_io.h>
 #include <animz/runtime/checksum.h>
+#include <animz/runtime/detail/header_layout.h>
 #include <animz/runtime/clip_sampler.h>
 #include <animz/runtime/glm.h>
+#include <animz/runtime/inspect.h>
 #include <animz/runtime/matrix.h>
 
 #include <array>
@@ -12,6 +14,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <algorithm>
+#include <memory>
 #include <cstring>
 #include <limits>
 #include <new>
@@ -93,15 +96,15 @@ bool same_bits(std::span<const Transform> a, std::span<const Transform> b) {
 }
 
 // Components of an animated sub-track that hold values (translation and scale leave w unused).
-uint32_t components(const AnimatedTrack& t) { return t.sub_track == format::kRotation ? 4u : 3u; }
+uint32_t components(const inspect::AnimatedTrack& t) { return t.sub_track == format::kRotation ? 4u : 3u; }
 
 // Whether frames [first, end) of every track of two buffers hold the same bits. Reports the first difference.
-bool same_frames(std::span<const AnimatedTrack> tracks, const BlockBuffer& a, const BlockBuffer& b, uint32_t first,
+bool same_frames(std::span<const inspect::AnimatedTrack> tracks, const BlockBuffer& a, const BlockBuffer& b, uint32_t first,
                  uint32_t end, std::string* where = nullptr) {
   for (uint32_t i = 0; i < tracks.size(); ++i)
     for (uint32_t c = 0; c < components(tracks[i]); ++c)
       for (uint32_t f = first; f < end; ++f) {
-        const float x = a.value(i, c, f), y = b.value(i, c, f);
+        const float x = inspect::value(a, i, c, f), y = inspect::value(b, i, c, f);
         if (std::memcmp(&x, &y, 4) != 0) {
           if (where)
             *where = "track " + std::to_string(i) + " (joint " + std::to_string(tracks[i].joint) + ", sub-track " +
@@ -118,12 +121,14 @@ bool same_frames(std::span<const AnimatedTrack> tracks, const BlockBuffer& a, co
 struct Reference {
   std::vector<BlockBuffer> blocks;
   Sampler sampler;
-  std::vector<AnimatedTrack> tracks;
+  std::vector<inspect::AnimatedTrack> tracks;
+  uint32_t block_frames = 0;
 
-  explicit Reference(const ClipView& view, std::span<const Transform> rest = {}) {
+  explicit Reference(const ClipView& view, std::span<const Transform> rest = {}) : block_frames(view.block_frames()) {
     Decoder d;
     REQUIRE(d.init(view, {true, Isa::Scalar}) == Status::Ok);
-    tracks.assign(d.tracks().begin(), d.tracks().end());
+    tracks.resize(view.animated_count());
+    REQUIRE(inspect::animated_tracks(view, tracks) == Status::Ok);
     blocks.resize(view.block_count());
     for (uint32_t b = 0; b < view.block_count(); ++b) {
       blocks[b].reserve(view);
@@ -134,7 +139,7 @@ struct Reference {
 
   std::vector<Transform> pose(const SamplePoint& p) const {
     std::vector<Transform> out(sampler.base_pose().size());
-    REQUIRE(sampler.sample(p, blocks[p.frame_a / 16], blocks[p.frame_b / 16], out) == Status::Ok);
+    REQUIRE(sampler.sample(p, blocks[p.frame_a / block_frames], blocks[p.frame_b / block_frames], out) == Status::Ok);
     return out;
   }
   std::vector<Transform> frame(uint32_t f) const { return pose({f, f, 0.0f}); }
@@ -205,7 +210,7 @@ void check_bit_exact(const Clip& clip, const CompressSettings& settings = {}) {
     std::vector<Transform> out(view.joint_count());
     for (uint32_t step = 0; step < 2 * view.frame_count(); ++step) {
       const SamplePoint p = locate(view.frame_count(), view.sample_rate(), step * 0.5 / view.sample_rate(), Looping::Wrap);
-      REQUIRE(sampler.sample(p, ref.blocks[p.frame_a / 16], ref.blocks[p.frame_b / 16], out) == Status::Ok);
+      REQUIRE(sampler.sample(p, ref.blocks[p.frame_a / ref.block_frames], ref.blocks[p.frame_b / ref.block_frames], out) == Status::Ok);
       if (!same_bits(out, ref.pose(p))) {
         bad.push_back(std::string("Sampler on ") + isa_name(isa) + " at step " + std::to_string(step));
         break;
@@ -320,7 +325,7 @@ TEST_CASE("bit-exact decoding: DropW, page-aligned and extreme-threshold files")
     std::vector<uint8_t> rates(d.view.animated_count());
     uint32_t raw = 0;
     for (uint32_t b = 0; b < d.view.block_count(); ++b) {
-      REQUIRE(dec.block_rates(b, d.view.block_bytes(b), rates) == Status::Ok);
+      REQUIRE(inspect::block_rates(dec, b, d.view.block_bytes(b), rates) == Status::Ok);
       raw += uint32_t(std::count(rates.begin(), rates.end(), uint8_t(format::kRateFloat)));
     }
     CHECK(raw > 0);
@@ -583,6 +588,45 @@ TEST_CASE("ClipSampler: a jump, then a time between two blocks, keeps frame_a's 
   CHECK(same_bits(one, ref.pose({31, 32, 0.5f})[0]));
 }
 
+TEST_CASE("a moved ClipSampler or Decoder keeps playing: each holds its ClipView by value") {
+  // An engine keeps the view and the sampler side by side (docs/runtime.md) and moves them around; a decoder
+  // that pointed at the view it was given would then read the old object's memory.
+  auto first = std::make_unique<Decoded>();
+  compress_into(*first, short_clip(40));
+  const Reference ref(first->view);
+  const double rate = first->view.sample_rate();
+  std::vector<Transform> pose(first->view.joint_count());
+  REQUIRE(first->sampler.sample(3.5 / rate, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  Decoded moved = std::move(*first);  // the bytes' heap buffer moves along; the old view stays behind
+  first->view = ClipView{};           // what a pointer to the old view would read: an empty view,
+  first.reset();                      // then freed memory (the ASan build reports any read of it)
+  CHECK(moved.sampler.clip().block_count() == moved.view.block_count());
+  for (double f : {3.5, 15.5, 20.0, 39.0}) {
+    CAPTURE(f);
+    const SamplePoint p = locate(moved.view.frame_count(), moved.view.sample_rate(), f / rate, Looping::Clamp);
+    REQUIRE(moved.sampler.sample(f / rate, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+    CHECK(same_bits(pose, ref.pose(p)));
+    REQUIRE(moved.sampler.seek(f / rate, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+    CHECK(same_bits(pose, ref.pose(p)));
+  }
+  // A Decoder bound to a view that went away, then moved out of a vector that is emptied.
+  std::vector<Decoder> decoders(1);
+  {
+    ClipView temporary;
+    REQUIRE(ClipView::open(moved.bytes, temporary) == Status::Ok);
+    REQUIRE(decoders[0].init(temporary, {true, Isa::Scalar}) == Status::Ok);
+    temporary = ClipView{};
+  }
+  Decoder decoder = std::move(decoders[0]);
+  decoders.clear();
+  BlockBuffer buffer;
+  buffer.reserve(moved.view);
+  for (uint32_t b = 0; b < moved.view.block_count(); ++b) {
+    REQUIRE(decoder.decode_block(b, buffer) == Status::Ok);
+    CHECK(same_frames(ref.tracks, buffer, ref.blocks[b], 0, moved.view.block_frames(b)));
+  }
+}
+
 TEST_CASE("a clip with no animated sub-track decodes and plays its constant pose") {
   // A still clip: every sub-track constant or at the rest pose, so blocks hold no samples.
   Clip still = short_clip(20);
@@ -600,7 +644,7 @@ TEST_CASE("a clip with no animated sub-track decodes and plays its constant pose
   for (uint32_t b = 0; b < d.view.block_count(); ++b) {
     CHECK(dec.decode_block(b, buf) == Status::Ok);
     CHECK(dec.decode_frames(b, d.view.block_bytes(b), 0, 2, buf) == Status::Ok);
-    CHECK(dec.block_rates(b, d.view.block_bytes(b), none) == Status::Ok);  // (once passed memcpy a null pointer)
+    CHECK(inspect::block_rates(dec, b, d.view.block_bytes(b), none) == Status::Ok);  // (once passed memcpy a null pointer)
   }
   std::vector<Transform> pose(d.view.joint_count()), first(d.view.joint_count());
   REQUIRE(d.sampler.sample(0.0, Looping::Clamp, Rounding::None, first) == Status::Ok);
@@ -680,7 +724,7 @@ TEST_CASE("a corrupted block is detected with checksums on and decodes without e
   CHECK(on.decode_block(b, buf) == Status::ChecksumMismatch);  // still, the second time
   CHECK(on.decode_frames(b, damaged.block_bytes(b), 0, 1, buf) == Status::ChecksumMismatch);
   std::vector<uint8_t> rates(damaged.animated_count());
-  CHECK(on.block_rates(b, damaged.block_bytes(b), rates) == Status::ChecksumMismatch);
+  CHECK(inspect::block_rates(on, b, damaged.block_bytes(b), rates) == Status::ChecksumMismatch);
   CHECK(on.decode_block(0, buf) == Status::Ok);
   CHECK(off.decode_block(b, buf) == Status::Ok);
   CHECK(off.decode_frames(b, damaged.block_bytes(b), 3, 2, buf) == Status::Ok);
@@ -739,7 +783,7 @@ TEST_CASE("no allocation in decode or sample after init") {
   for (Decoder& dec : decoders)
     for (uint32_t blk = 0; blk < v.block_count(); ++blk) {
       failures += dec.decode_block(blk, a) != Status::Ok;
-      failures += dec.block_rates(blk, v.block_bytes(blk), rates) != Status::Ok;
+      failures += inspect::block_rates(dec, blk, v.block_bytes(blk), rates) != Status::Ok;
       for (uint32_t f = 0; f < v.block_frames(blk); ++f)
         failures += unchecked.decode_frames(blk, v.block_bytes(blk), f, 1, b) != Status::Ok;
       failures += sampler.sample({v.block_first_frame(blk), v.block_first_frame(blk), 0.0f}, a, a, pose) != Status::Ok;
@@ -802,7 +846,7 @@ std::vector<std::byte> with_record(const std::vector<std::byte>& good, const std
   ClipView v;
   REQUIRE(ClipView::open(good, v) == Status::Ok);
   REQUIRE((v.flags() & format::kFlagPageAligned) == 0);
-  const ClipView::SectionSizes sz = v.section_sizes();
+  const inspect::SectionSizes sz = inspect::section_sizes(v);
   const uint32_t at = sz.header + sz.records - 1;  // the end tag
   const uint32_t index = sz.header + sz.records + sz.kinds + sz.constants + sz.clip_ranges;
   const uint32_t delta = uint32_t(record.size());
@@ -884,7 +928,7 @@ TEST_CASE("ClipView rejects bad input with the right Status") {
   CHECK(corrupt(kFileSizeOffset, uint32_t(d.view.block_range(d.view.block_count() - 1).offset - 1)) == Status::Corrupt);
   // Rotation clip range codes past [-1, 1]: the first rotation's first component, min code + extent code > 65535.
   {
-    const ClipView::SectionSizes sz = d.view.section_sizes();
+    const inspect::SectionSizes sz = inspect::section_sizes(d.view);
     const uint32_t ranges = sz.header + sz.records + sz.kinds + sz.constants;
     REQUIRE(d.view.kind(0, format::kRotation) == format::kAnimated);
     CHECK(corrupt(ranges, uint32_t(0xffff0001u)) == Status::Corrupt);
@@ -923,7 +967,7 @@ TEST_CASE("version 2 metadata records: known ones read, unknown ones skipped unl
   CHECK(v.track_type() == format::kTransforms);
   CHECK_FALSE(v.additive());
   CHECK(v.block_frames() == 16);
-  const ClipView::SectionSizes sz = v.section_sizes();
+  const inspect::SectionSizes sz = inspect::section_sizes(v);
   CHECK(sz.header == format::v2::kHeaderSize);
   CHECK(sz.records == (2 + 10) + (2 + 9) + (2 + 8) + (2 + 8) + 1);
 
@@ -932,7 +976,7 @@ TEST_CASE("version 2 metadata records: known ones read, unknown ones skipped unl
   ClipView e;
   REQUIRE(ClipView::open(extra, e) == Status::Ok);
   CHECK(e.clip_name() == "walk cycle");
-  CHECK(e.section_sizes().records == sz.records + 5);
+  CHECK(inspect::section_sizes(e).records == sz.records + 5);
   ClipSampler a, b;
   REQUIRE(a.init(v) == Status::Ok);
   REQUIRE(b.init(e) == Status::Ok);
@@ -1032,7 +1076,7 @@ TEST_CASE("version 1 files: the header checks still hold") {
   CHECK(view.version() == 1);
   CHECK(view.block_frames() == 16);
   CHECK(view.clip_name().empty());
-  CHECK(view.section_sizes().header == 64);
+  CHECK(inspect::section_sizes(view).header == 64);
   const uint32_t metadata = view.metadata_size();
   auto corrupt = [&](uint32_t at, auto value) {
     std::vector<std::byte> b = good;
@@ -1067,15 +1111,14 @@ TEST_CASE("version 1 files: the header checks still hold") {
 TEST_CASE("describe() names every status") {
   std::set<std::string> seen;
   for (Status s : {Status::Ok, Status::Truncated, Status::BadMagic, Status::UnsupportedVersion, Status::Corrupt,
-                   Status::ChecksumMismatch, Status::BadArgument, Status::NoRestPose, Status::NotReady, Status::IoError,
-                   Status::OverBudget}) {
+                   Status::ChecksumMismatch, Status::BadArgument, Status::NoRestPose}) {
     const char* text = describe(s);
     REQUIRE(text != nullptr);
     CHECK(std::strlen(text) > 0);
     CHECK(std::string(text) != "unknown status");
     seen.insert(text);
   }
-  CHECK(seen.size() == 11);
+  CHECK(seen.size() == kStatusCount);
 }
 
 TEST_CASE("bad arguments to the decoder and samplers") {
@@ -1110,8 +1153,8 @@ TEST_CASE("bad arguments to the decoder and samplers") {
   CHECK(dec.decode_frames(0, v.block_bytes(0), 0, 1, empty) == Status::BadArgument);
   CHECK(dec.decode_frames(v.block_count(), v.block_bytes(0), 0, 1, buf) == Status::BadArgument);
   std::vector<uint8_t> rates(v.animated_count());
-  CHECK(dec.block_rates(0, v.block_bytes(0), std::span(rates).first(rates.size() - 1)) == Status::BadArgument);
-  REQUIRE(dec.block_rates(0, v.block_bytes(0), rates) == Status::Ok);
+  CHECK(inspect::block_rates(dec, 0, v.block_bytes(0), std::span(rates).first(rates.size() - 1)) == Status::BadArgument);
+  REQUIRE(inspect::block_rates(dec, 0, v.block_bytes(0), rates) == Status::Ok);
   for (uint8_t r : rates) CHECK(r < format::kRateCount);
   if (best_isa() != Isa::Avx2) CHECK(Decoder{}.init(v, {true, Isa::Avx2}) == Status::BadArgument);
 
@@ -1119,13 +1162,13 @@ TEST_CASE("bad arguments to the decoder and samplers") {
   CHECK(v.block_frames(v.block_count()) == 0);
   CHECK(v.block_range(v.block_count()).size == 0);
   CHECK(v.block_bytes(v.block_count()).empty());
-  std::vector<AnimatedTrack> tracks(v.animated_count() + 1);
-  CHECK(v.animated_tracks(tracks) == Status::BadArgument);
+  std::vector<inspect::AnimatedTrack> tracks(v.animated_count() + 1);
+  CHECK(inspect::animated_tracks(v, tracks) == Status::BadArgument);
   tracks.pop_back();
-  REQUIRE(v.animated_tracks(tracks) == Status::Ok);
+  REQUIRE(inspect::animated_tracks(v, tracks) == Status::Ok);
   for (size_t i = 1; i < tracks.size(); ++i)
     CHECK(tracks[i - 1].joint * 3 + tracks[i - 1].sub_track < tracks[i].joint * 3 + tracks[i].sub_track);
-  for (const AnimatedTrack& t : tracks) CHECK(v.kind(t.joint, t.sub_track) == format::kAnimated);
+  for (const inspect::AnimatedTrack& t : tracks) CHECK(v.kind(t.joint, t.sub_track) == format::kAnimated);
   std::vector<Transform> pose(n), wrong(n + 1);
   CHECK(v.apply_constants(wrong) == Status::BadArgument);
 

@@ -24,6 +24,7 @@
 #include <functional>
 #include <map>
 #include <random>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -33,9 +34,9 @@
 
 #include "test_data.h"
 
-using namespace animz;
+// Inside animz::streaming, so that Status is the streamer's (animz::Status is the runtime's).
+namespace animz::streaming {
 using namespace animz::offline;
-using namespace animz::streaming;
 
 namespace {
 
@@ -95,8 +96,8 @@ struct Reference {
   ClipView view;
   ClipSampler sampler;
   explicit Reference(const std::vector<std::byte>& bytes) {
-    REQUIRE(ClipView::open(bytes, view) == Status::Ok);
-    REQUIRE(sampler.init(view) == Status::Ok);
+    REQUIRE(ClipView::open(bytes, view) == animz::Status::Ok);
+    REQUIRE(sampler.init(view) == animz::Status::Ok);
   }
 };
 
@@ -182,7 +183,7 @@ int play_exact(Player& p, Reference& ref, int steps, double dt, const std::funct
     p.update(dt);
     REQUIRE(wait_ready(p));
     REQUIRE(p.sample(got) == Status::Ok);
-    REQUIRE(ref.sampler.sample(p.time(), p.looping(), p.rounding(), want) == Status::Ok);
+    REQUIRE(ref.sampler.sample(p.time(), p.looping(), p.rounding(), want) == animz::Status::Ok);
     if (!same_bits(got, want)) {
       if (mismatches == 0) MESSAGE("first mismatch at step " << k << ", t = " << p.time());
       ++mismatches;
@@ -283,13 +284,13 @@ TEST_CASE("streaming: seeks land anywhere through the block index and are exact"
         p->seek(t);
         REQUIRE(wait_ready(*p));
         REQUIRE(p->sample(got) == Status::Ok);
-        REQUIRE(ref.sampler.sample(p->time(), looping, Rounding::None, want) == Status::Ok);
+        REQUIRE(ref.sampler.sample(p->time(), looping, Rounding::None, want) == animz::Status::Ok);
         mismatches += !same_bits(got, want);
         // And a few frames on from there.
         p->update(1.0 / 60);
         REQUIRE(wait_ready(*p));
         REQUIRE(p->sample(got) == Status::Ok);
-        REQUIRE(ref.sampler.sample(p->time(), looping, Rounding::None, want) == Status::Ok);
+        REQUIRE(ref.sampler.sample(p->time(), looping, Rounding::None, want) == animz::Status::Ok);
         mismatches += !same_bits(got, want);
       }
       CHECK(mismatches == 0);
@@ -337,7 +338,7 @@ TEST_CASE("streaming: a late block never blocks the caller, the player holds its
 
   REQUIRE(wait_ready(*p));
   REQUIRE(p->sample(pose) == Status::Ok);
-  REQUIRE(ref.sampler.sample(p->time(), Looping::Clamp, Rounding::None, want) == Status::Ok);
+  REQUIRE(ref.sampler.sample(p->time(), Looping::Clamp, Rounding::None, want) == animz::Status::Ok);
   CHECK(same_bits(pose, want));
 
   // Destroying a player whose block is still being read must not wait for the read or crash.
@@ -394,7 +395,7 @@ TEST_CASE("streaming: truncated files are refused at open with both sizes named"
 TEST_CASE("streaming: checksum mismatches are errors in the metadata at open and in a block while playing") {
   const std::vector<std::byte>& bytes = small_file(true);
   ClipView view;
-  REQUIRE(ClipView::open(bytes, view) == Status::Ok);
+  REQUIRE(ClipView::open(bytes, view) == animz::Status::Ok);
   Streamer streamer;
   REQUIRE(streamer.start() == Status::Ok);
   StreamError e;
@@ -469,7 +470,7 @@ TEST_CASE("streaming: injected read errors are reported, retried, and recovered 
   p->seek(165.0 / 120.0);
   REQUIRE(wait_ready(*p));
   REQUIRE(p->sample(pose) == Status::Ok);
-  REQUIRE(ref.sampler.sample(p->time(), Looping::Clamp, Rounding::None, want) == Status::Ok);
+  REQUIRE(ref.sampler.sample(p->time(), Looping::Clamp, Rounding::None, want) == animz::Status::Ok);
   CHECK(same_bits(pose, want));
 
   // A transient error (every 3rd read fails) is absorbed by the retries while playing through.
@@ -494,7 +495,7 @@ TEST_CASE("streaming: injected read errors are reported, retried, and recovered 
 TEST_CASE("streaming: a file that shrinks while mapped or streamed gives Truncated, never SIGBUS") {
   const std::vector<std::byte>& bytes = small_file(true);
   ClipView view;
-  REQUIRE(ClipView::open(bytes, view) == Status::Ok);
+  REQUIRE(ClipView::open(bytes, view) == animz::Status::Ok);
   for (Kind kind : {Kind::Mapped, Kind::Streamed}) {
     CAPTURE(kind_name(kind));
     TempFile file(kind == Kind::Mapped ? "stream_shrink_map" : "stream_shrink_file", bytes);
@@ -535,7 +536,7 @@ TEST_CASE("streaming: a file cut and restored over and over under players never 
   const char* env = std::getenv("ANIMZ_STREAM_RACE_SECONDS");
   const double seconds = env ? std::max(0.1, std::atof(env)) : 1.0;
   ClipView view;
-  REQUIRE(ClipView::open(bytes, view) == Status::Ok);
+  REQUIRE(ClipView::open(bytes, view) == animz::Status::Ok);
   const uint64_t cut = bytes.size() * 45 / 100 | 1;  // mid-page, mid-block
   for (Kind kind : {Kind::Mapped, Kind::Streamed}) {
     CAPTURE(kind_name(kind));
@@ -604,7 +605,7 @@ TEST_CASE("streaming: a file cut and restored over and over under players never 
         const Status st = p.sample(got);
         ++statuses[st];
         if (st == Status::Ok) {
-          REQUIRE(refs[i]->sampler.sample(p.time(), Looping::Wrap, Rounding::None, want) == Status::Ok);
+          REQUIRE(refs[i]->sampler.sample(p.time(), Looping::Wrap, Rounding::None, want) == animz::Status::Ok);
           mismatches += !same_bits(got, want);
         } else if (st != Status::NotReady) {
           p.seek(view.duration() * double(rng() % 1000) / 1000.0);  // a failed block stays failed until a seek
@@ -639,7 +640,7 @@ TEST_CASE("streaming: a file cut and restored over and over under players never 
       players[i]->seek(view.duration() * double(i) / 16);
       REQUIRE(wait_ready(*players[i]));
       REQUIRE(players[i]->sample(got) == Status::Ok);
-      REQUIRE(refs[i]->sampler.sample(players[i]->time(), Looping::Wrap, Rounding::None, want) == Status::Ok);
+      REQUIRE(refs[i]->sampler.sample(players[i]->time(), Looping::Wrap, Rounding::None, want) == animz::Status::Ok);
       CHECK(same_bits(got, want));
     }
   }
@@ -759,7 +760,7 @@ TEST_CASE("streaming: many players share the streamer, each exact") {
       p.update(1.0 / 60);
       REQUIRE(wait_ready(p));
       REQUIRE(p.sample(got) == Status::Ok);
-      REQUIRE(refs[i]->sampler.sample(p.time(), Looping::Wrap, Rounding::None, want) == Status::Ok);
+      REQUIRE(refs[i]->sampler.sample(p.time(), Looping::Wrap, Rounding::None, want) == animz::Status::Ok);
       mismatches += !same_bits(got, want);
     }
   CHECK(mismatches == 0);
@@ -800,12 +801,12 @@ std::vector<std::byte> cinematic_file(const std::string& path, uint32_t step) {
     ClipView v;
     ClipSampler s;
     std::vector<Transform> pose;
-    if (ClipView::open(bytes, v) == Status::Ok && v.frame_count() == uint32_t(std::lround(20 * 60 * 120.0 / step)) &&
-        (v.flags() & format::kFlagPageAligned) && s.init(v) == Status::Ok) {
+    if (ClipView::open(bytes, v) == animz::Status::Ok && v.frame_count() == uint32_t(std::lround(20 * 60 * 120.0 / step)) &&
+        (v.flags() & format::kFlagPageAligned) && s.init(v) == animz::Status::Ok) {
       pose.resize(v.joint_count());
       bool ok = true;
       for (uint32_t b = 0; b < v.block_count() && ok; ++b)
-        ok = s.sample(double(b * 16) / v.sample_rate(), Looping::Clamp, Rounding::None, pose) == Status::Ok;
+        ok = s.sample(double(v.block_first_frame(b)) / v.sample_rate(), Looping::Clamp, Rounding::None, pose) == animz::Status::Ok;
       if (ok) return bytes;
     }
   }
@@ -860,7 +861,7 @@ TEST_CASE("streaming: a 20-minute cinematic plays from a streamed file, exact at
     p->update(t - p->time());
     REQUIRE(wait_ready(*p));
     REQUIRE(p->sample(got) == Status::Ok);
-    REQUIRE(ref.sampler.sample(p->time(), Looping::Clamp, Rounding::None, want) == Status::Ok);
+    REQUIRE(ref.sampler.sample(p->time(), Looping::Clamp, Rounding::None, want) == animz::Status::Ok);
     mismatches += !same_bits(got, want);
     const uint64_t resident = rig.streamer.counters().resident_bytes;
     max_resident = std::max(max_resident, resident);
@@ -899,3 +900,21 @@ TEST_CASE("streaming: an additive clip (no skeleton, no rest pose) streams like 
     CHECK(rig.streamer.counters().failures == 0);
   }
 }
+
+TEST_CASE("streaming::Status: every runtime status passes through unchanged, plus three of its own") {
+  for (uint8_t i = 0; i < kStatusCount; ++i) {
+    const animz::Status r = animz::Status(i);
+    CHECK(uint8_t(from_runtime(r)) == i);
+    CHECK(std::string(describe(from_runtime(r))) == animz::describe(r));
+  }
+  std::set<std::string> own;
+  for (Status s : {Status::NotReady, Status::IoError, Status::OverBudget}) {
+    CHECK(uint8_t(s) >= kStatusCount);
+    own.insert(describe(s));
+  }
+  CHECK(own.size() == 3);
+  CHECK(own.count("unknown status") == 0);
+  CHECK(std::string(describe(Status(200))) == "unknown status");
+}
+
+}  // namespace animz::streaming

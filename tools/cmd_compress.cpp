@@ -9,6 +9,7 @@
 #include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 #include <animz/compression/task_pool.h>
+#include <animz/runtime/inspect.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -290,7 +291,7 @@ std::vector<Result> run(const Options& o, Plan& plan, TaskPool& pool, Progress& 
       }
       r.bytes = bytes.size();
       ClipView view;
-      if (ClipView::open(bytes, view) == Status::Ok) r.skeleton_bytes = view.section_sizes().skeleton;
+      if (ClipView::open(bytes, view) == Status::Ok) r.skeleton_bytes = inspect::section_sizes(view).skeleton;
       r.max_error_m = stats.max_error;
       r.seconds = stats.seconds;
       r.ok = true;

@@ -1,6 +1,7 @@
 // animz info: what is inside an .animz file: the header, where the bytes go, which bit rates the blocks
 // chose, and how each joint's sub-tracks are stored. Reading every block also checks every block checksum.
 #include <animz/runtime/block_decoder.h>
+#include <animz/runtime/inspect.h>
 
 #include <algorithm>
 #include <cinttypes>
@@ -50,14 +51,15 @@ Info gather(const AnimzFile& file) {
   const std::string& path = file.path;
   Decoder decoder;
   if (const Status s = decoder.init(v); s != Status::Ok) throw Error(path + ": " + describe(s));
-  const std::span<const AnimatedTrack> tracks = decoder.tracks();
+  std::vector<inspect::AnimatedTrack> tracks(v.animated_count());
+  if (const Status s = inspect::animated_tracks(v, tracks); s != Status::Ok) throw Error(path + ": " + describe(s));
   Info info;
   info.animated = tracks.size();
   // Rates of every block, and per animated sub-track the frame-weighted sum of bits.
   std::vector<double> track_bits(tracks.size(), 0.0);
   std::vector<uint8_t> rates(tracks.size());
   for (uint32_t b = 0; b < v.block_count(); ++b) {
-    if (const Status s = decoder.block_rates(b, v.block_bytes(b), rates); s != Status::Ok)
+    if (const Status s = inspect::block_rates(decoder, b, v.block_bytes(b), rates); s != Status::Ok)
       throw Error(path + ": block " + std::to_string(b) + ": " + describe(s));
     info.block_bytes.push_back(v.block_range(b).size);
     info.blocks_total += v.block_range(b).size;
@@ -115,7 +117,7 @@ nlohmann::ordered_json to_json(const AnimzFile& file, const Info& info) {
   const uint64_t raw = uint64_t(v.frame_count()) * v.joint_count() * 40u;
   j["raw_bytes"] = raw;
   j["ratio"] = double(raw) / double(v.file_size());
-  const ClipView::SectionSizes sz = v.section_sizes();
+  const inspect::SectionSizes sz = inspect::section_sizes(v);
   j["sections"] = {{"header", sz.header},           {"records", sz.records},    {"track_kinds", sz.kinds},
                    {"constants", sz.constants},     {"clip_ranges", sz.clip_ranges},
                    {"block_index", sz.block_index}, {"skeleton", sz.skeleton},
@@ -172,7 +174,7 @@ void print_text(const AnimzFile& file, const Info& info) {
   std::printf("  size             %" PRIu64 " bytes; raw %.0f bytes (frames x joints x 40), ratio %.2f\n",
               v.file_size(), raw, raw / double(v.file_size()));
 
-  const ClipView::SectionSizes sz = v.section_sizes();
+  const inspect::SectionSizes sz = inspect::section_sizes(v);
   const uint64_t listed = uint64_t(sz.header) + sz.records + sz.kinds + sz.constants + sz.clip_ranges + sz.block_index + sz.skeleton;
   Table sections({"<section", "bytes", "share"});
   const double total = double(v.file_size());

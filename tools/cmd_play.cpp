@@ -39,6 +39,7 @@ std::string bytes_text(double b) {
 }  // namespace
 
 int cmd_play(std::span<const std::string> args) {
+  using Status = streaming::Status;  // every status here comes from the streamer
   Parser p("play", "FILE [--stream | --mmap] [--speed S] [--seconds N] [options]",
            "Plays FILE in real time with animz::streaming and prints the streamer's counters every second: blocks\n"
            "and bytes read, decode time, request-to-decoded latency, misses (poses held because their block was\n"

@@ -1,4 +1,5 @@
 #include <animz/runtime/checksum.h>
+#include <animz/runtime/detail/header_layout.h>
 #include <animz/runtime/clip_view.h>
 
 #include <algorithm>

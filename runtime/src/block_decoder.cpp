@@ -1,7 +1,9 @@
 #include <animz/runtime/block_decoder.h>
 #include <animz/runtime/checksum.h>
+#include <animz/runtime/inspect.h>
 
 #include <cstring>
+#include <type_traits>
 
 #include "block_kernels.h"
 #include "lane_layout.h"
@@ -60,10 +62,6 @@ size_t BlockBuffer::bytes_for(const ClipView& clip) {
   return (lanes::buffer_floats(groups, clip.block_frames()) + 16) * sizeof(float) + size_t(clip.animated_count()) * sizeof(uint32_t);
 }
 
-float BlockBuffer::value(uint32_t track, uint32_t c, uint32_t f) const {
-  if (track >= lane_of_track_.size() || c > 3 || f >= frames_) return 0.0f;
-  return rows()[lanes::at(groups_, lane_of_track_[track], c, f)];
-}
 
 Isa best_isa() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -93,14 +91,16 @@ Status resolve_isa(Isa requested, Isa& out) {
   return Status::Ok;
 }
 
+static_assert(std::is_trivially_copyable_v<ClipView>, "Decoder keeps its ClipView by value");
+
 Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
-  clip_ = &clip;
+  clip_ = clip;
   options_ = options;
   if (Status s = resolve_isa(options.isa, isa_); s != Status::Ok) return s;
   lanes::Layout l;
   if (Status s = lanes::layout(clip, l); s != Status::Ok) return s;
   const uint32_t n = l.lanes, width = table_width(l.groups);
-  tracks_ = std::move(l.tracks);
+  track_count_ = n;
   lane_of_track_ = std::move(l.lane_of_track);
   groups_ = l.groups;
   verified_.assign(clip.block_count(), 0);
@@ -119,7 +119,7 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
   slot_ = 0;
   for (uint32_t lane = 0; lane < n; ++lane) {
     const uint32_t i = l.track_of_lane[lane];
-    const AnimatedTrack& t = tracks_[i];
+    const inspect::AnimatedTrack& t = l.tracks[i];
     uint32_t* w = &setup_words_[lane];
     w[kRateBit * width] = i * kRateBits;
     if (t.sub_track == kRotation && drop_largest) {
@@ -129,7 +129,7 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
     w[kRecordBit * width] = (header_bytes_ + i * kRangeRecordBytes) * 8;
     w[kValid * width] = ~0u;
     for (uint32_t c = 0; c < t.range_components; ++c)
-      clip.clip_range(t.clip_range + c, setup_floats_[(2 * c) * width + lane], setup_floats_[(2 * c + 1) * width + lane]);
+      inspect::clip_range(clip, t.clip_range + c, setup_floats_[(2 * c) * width + lane], setup_floats_[(2 * c + 1) * width + lane]);
   }
   return Status::Ok;
 }
@@ -143,8 +143,8 @@ kernels::LaneBlock Decoder::lane_block() {
 
 // Reads block b's rates and ranges into the per-lane state, checking that every sample lies inside the block.
 Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
-  if (!clip_ || b >= clip_->block_count()) return Status::BadArgument;
-  const BlockRange range = clip_->block_range(b);
+  if (b >= clip_.block_count()) return Status::BadArgument;
+  const BlockRange range = clip_.block_range(b);
   if (bytes.size() != range.size) return Status::BadArgument;
   const auto* p = reinterpret_cast<const uint8_t*>(bytes.data());
   if (options_.verify_checksums && !verified_[b]) {
@@ -159,7 +159,7 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
     if (b == parsed_block_ && p == parsed_data_) return Status::Ok;
     parsed_block_ = kNoParse;
   }
-  const uint32_t n = uint32_t(tracks_.size());
+  const uint32_t n = track_count_;
   if (n == 0) return Status::Ok;
   const uint64_t first_sample = (uint64_t(header_bytes_) + uint64_t(n) * kRangeRecordBytes) * 8;
   if (first_sample > uint64_t(bytes.size()) * 8 || bytes.size() >= kMaxBlockBytes) return Status::Corrupt;
@@ -174,7 +174,7 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
   kernels::kernels(isa_).parse({p, uint32_t(bytes.size())}, setup, blk, groups_);
   if (bytes.size() < 8) std::memset(blk.raw, 1, groups_);  // too small for 8-byte loads
   // Samples follow in file order, each track's frames one after another.
-  const uint32_t frames = clip_->block_frames(b);
+  const uint32_t frames = clip_.block_frames(b);
   uint64_t bit = first_sample;
   for (uint32_t i = 0; i < n; ++i) {
     const uint32_t lane = lane_of_track_[i];
@@ -189,15 +189,15 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
 }
 
 Status Decoder::decode_block(uint32_t b, std::span<const std::byte> bytes, BlockBuffer& out) {
-  return decode_frames(b, bytes, 0, clip_ ? clip_->block_frames(b < clip_->block_count() ? b : 0) : 0, out);
+  return decode_frames(b, bytes, 0, clip_.block_frames(b), out);
 }
 
 Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint32_t frame, uint32_t count,
                               BlockBuffer& out) {
   if (Status s = parse(b, bytes); s != Status::Ok) return s;
-  const uint32_t frames = clip_->block_frames(b);
+  const uint32_t frames = clip_.block_frames(b);
   if (count == 0 || frame >= frames || count > frames - frame) return Status::BadArgument;
-  if (out.groups_ != groups_ || out.tracks() != tracks_.size() || out.frames_ != clip_->block_frames())
+  if (out.groups_ != groups_ || out.tracks() != track_count_ || out.frames_ != clip_.block_frames())
     return Status::BadArgument;
   if (groups_ > 0) {
     const kernels::LaneBlock blk = lane_block();
@@ -211,17 +211,9 @@ Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint
 }
 
 size_t Decoder::bytes() const {
-  return tracks_.size() * sizeof(AnimatedTrack) + lane_of_track_.size() * sizeof(uint32_t) + verified_.size() +
+  return lane_of_track_.size() * sizeof(uint32_t) + verified_.size() +
          (setup_words_.size() + block_words_.size()) * sizeof(uint32_t) +
          (setup_floats_.size() + block_floats_.size()) * sizeof(float) + raw_.size() + kept_.size();
-}
-
-Status Decoder::block_rates(uint32_t b, std::span<const std::byte> bytes, std::span<uint8_t> rates) {
-  if (rates.size() != tracks_.size()) return Status::BadArgument;
-  if (Status s = parse(b, bytes); s != Status::Ok) return s;
-  const uint32_t* rate = lane_block().rate;
-  for (uint32_t i = 0; i < rates.size(); ++i) rates[i] = uint8_t(rate[lane_of_track_[i]]);
-  return Status::Ok;
 }
 
 }  // namespace animz

@@ -1,4 +1,5 @@
 #include <animz/runtime/checksum.h>
+#include <animz/runtime/detail/header_layout.h>
 #include <animz/runtime/clip_view.h>
 
 #include <cmath>
@@ -27,9 +28,6 @@ const char* describe(Status s) {
     case Status::ChecksumMismatch: return "checksum mismatch";
     case Status::BadArgument: return "bad argument";
     case Status::NoRestPose: return "clip needs a rest pose: it has no skeleton section and none was given";
-    case Status::NotReady: return "block not resident yet";
-    case Status::IoError: return "read error";
-    case Status::OverBudget: return "over the memory budget";
   }
   return "unknown status";
 }
@@ -348,32 +346,6 @@ TrackKind ClipView::kind(uint32_t joint, uint32_t sub_track) const {
   return TrackKind((uint32_t(load<uint8_t>(bytes_ + kinds_offset_ + s / 4)) >> ((s % 4) * 2)) & 3u);
 }
 
-Status ClipView::animated_tracks(std::span<AnimatedTrack> out) const {
-  if (out.size() != animated_count_) return Status::BadArgument;
-  // Version 1 lists every range in file order; version 2 the rotations' first (rotation_pairs_ of them).
-  uint32_t i = 0, rotation_range = 0, range = version_ >= 2 ? rotation_pairs_ : 0;
-  for (uint32_t j = 0; j < joint_count_; ++j)
-    for (uint32_t s = 0; s < 3; ++s)
-      if (kind(j, s) == kAnimated) {
-        const uint32_t n = clip_range_components(flags_, s);
-        uint32_t& next = version_ >= 2 && s == kRotation ? rotation_range : range;
-        out[i++] = {uint16_t(j), uint8_t(s), uint8_t(n), next};
-        next += n;
-      }
-  return Status::Ok;
-}
-
-void ClipView::clip_range(uint32_t i, float& min, float& extent) const {
-  if (i < rotation_pairs_) {
-    min = detail::rotation_range_min(load<uint16_t>(bytes_ + ranges_offset_ + i * 4));
-    extent = detail::rotation_range_extent(load<uint16_t>(bytes_ + ranges_offset_ + i * 4 + 2));
-    return;
-  }
-  const std::byte* at = bytes_ + ranges_offset_ + rotation_pairs_ * 4 + (i - rotation_pairs_) * 8;
-  min = load<float>(at);
-  extent = load<float>(at + 4);
-}
-
 Status ClipView::apply_constants(std::span<Transform> pose) const {
   if (pose.size() != joint_count_) return Status::BadArgument;
   uint32_t c = 0, r = 0;
@@ -417,14 +389,6 @@ std::string_view ClipView::joint_name(uint32_t joint) const {
   uint64_t s = names_offset_;
   for (uint32_t j = 0; j < joint; ++j) s += 2 + load<uint16_t>(bytes_ + s);
   return {reinterpret_cast<const char*>(bytes_ + s + 2), load<uint16_t>(bytes_ + s)};
-}
-
-ClipView::SectionSizes ClipView::section_sizes() const {
-  // The skeleton with version 1's 4-byte padding, not page padding.
-  const uint32_t skeleton_end = version_ == 1 ? io::align4(skeleton_end_) : skeleton_end_;
-  return {header_size_, records_end_ - header_size_, const_index_offset_ - kinds_offset_,
-          ranges_offset_ - const_index_offset_, block_index_offset_ - ranges_offset_,
-          block_index_end_ - block_index_offset_, has_skeleton() ? skeleton_end - skeleton_offset_ : 0};
 }
 
 uint64_t skeleton_hash(std::span<const std::string_view> names, std::span<const int32_t> parents,

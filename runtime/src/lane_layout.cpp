@@ -6,7 +6,7 @@ Status layout(const ClipView& clip, Layout& out) {
   out.lanes = clip.animated_count();
   out.groups = (out.lanes + kWidth - 1) / kWidth;
   out.tracks.resize(out.lanes);
-  if (Status s = clip.animated_tracks(out.tracks); s != Status::Ok) return s;
+  if (Status s = inspect::animated_tracks(clip, out.tracks); s != Status::Ok) return s;
   out.lane_of_track.assign(out.lanes, 0);
   out.track_of_lane.assign(size_t(out.groups) * kWidth, kNoTrack);
   uint32_t lane = 0;

@@ -4,7 +4,7 @@
 // frame of a group: component-major, 8 lanes per component.
 #pragma once
 
-#include <animz/runtime/clip_view.h>
+#include <animz/runtime/inspect.h>
 
 #include <cstdint>
 #include <vector>
@@ -21,7 +21,7 @@ struct Layout {
   uint32_t lanes = 0;      // animated sub-tracks
   uint32_t rotations = 0;  // lanes [0, rotations) hold rotations
   uint32_t groups = 0;     // ceil(lanes / 8)
-  std::vector<AnimatedTrack> tracks;     // file order
+  std::vector<inspect::AnimatedTrack> tracks;     // file order
   std::vector<uint32_t> lane_of_track;   // file order -> lane
   std::vector<uint32_t> track_of_lane;   // groups * 8 entries, kNoTrack for padding
 };

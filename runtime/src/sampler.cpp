@@ -70,7 +70,7 @@ Status Sampler::init(const ClipView& clip, std::span<const Transform> rest_pose,
   constexpr uint32_t kSubOffset[3] = {offsetof(Transform, rotation), offsetof(Transform, translation),
                                       offsetof(Transform, scale)};
   for (uint32_t lane = 0; lane < l.lanes; ++lane) {
-    const AnimatedTrack& t = l.tracks[l.track_of_lane[lane]];
+    const inspect::AnimatedTrack& t = l.tracks[l.track_of_lane[lane]];
     offsets_[lane] = uint32_t(t.joint * sizeof(Transform) + kSubOffset[t.sub_track]);
     joint_lanes_[size_t(t.joint) * 3 + t.sub_track] = lane;
   }
@@ -107,10 +107,11 @@ void write_lane(uint32_t sub_track, const float v[4], Transform& out) {
 
 Status Sampler::parse(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p,
                       uint32_t& fa, uint32_t& fb) const {
-  if (decoder.tracks_.size() != lanes_ || decoder.groups_ != groups_ || !decoder.clip_ ||
-      decoder.clip_->joint_count() != base_.size() || b >= decoder.clip_->block_count())
+  const ClipView& clip = decoder.clip_;
+  if (decoder.track_count_ != lanes_ || decoder.groups_ != groups_ || clip.joint_count() != base_.size() ||
+      b >= clip.block_count())
     return Status::BadArgument;
-  const uint32_t first = decoder.clip_->block_first_frame(b), frames = decoder.clip_->block_frames(b);
+  const uint32_t first = clip.block_first_frame(b), frames = clip.block_frames(b);
   if (p.frame_a < first || p.frame_b < p.frame_a || p.frame_b - p.frame_a > 1 || p.frame_b - first >= frames)
     return Status::BadArgument;
   fa = p.frame_a - first, fb = p.frame_b - first;

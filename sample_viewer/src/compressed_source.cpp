@@ -2,6 +2,7 @@
 
 #include <animz/compression/file_io.h>
 #include <animz/runtime/clip_sampler.h>
+#include <animz/runtime/inspect.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -46,6 +47,7 @@ class CompressedPoseSource final : public PoseSource {
   std::string label() const override { return label_; }
   uint64_t size_bytes() const override { return bytes_.size(); }
 
+  uint32_t block_frames() const override { return view_.block_frames(); }
   std::vector<float> block_bit_rates() const override {
     if (rates_ready_) return rates_;
     rates_ready_ = true;
@@ -55,7 +57,7 @@ class CompressedPoseSource final : public PoseSource {
     if (decoder.init(view_) != Status::Ok) return out;
     std::vector<uint8_t> rates(view_.animated_count());
     for (uint32_t b = 0; b < view_.block_count(); ++b) {
-      if (rates.empty() || decoder.block_rates(b, view_.block_bytes(b), rates) != Status::Ok) {
+      if (rates.empty() || inspect::block_rates(decoder, b, view_.block_bytes(b), rates) != Status::Ok) {
         out.push_back(0.0f);
         continue;
       }

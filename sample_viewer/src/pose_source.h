@@ -31,9 +31,11 @@ struct PoseSource {
   virtual std::string label() const = 0;
   // Bytes the clip takes in this form.
   virtual uint64_t size_bytes() const = 0;
-  // Mean stored bits per animated component per frame, one value per block (format::kBlockFrames frames);
-  // empty when the source has no blocks.
+  // Mean stored bits per animated component per frame, one value per block of block_frames() frames; empty
+  // when the source has no blocks.
   virtual std::vector<float> block_bit_rates() const { return {}; }
+  // Frames per block of the clip's file (the clip says: ClipView::block_frames()); 0 when it has no blocks.
+  virtual uint32_t block_frames() const { return 0; }
   virtual StreamStats stream_stats() const { return {}; }
   // What whole-clip analyses (the error strip) sample: this source, or for a streamed clip the same bytes
   // decoded directly, which gives the same poses without disturbing playback.

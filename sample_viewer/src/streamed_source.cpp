@@ -13,6 +13,7 @@ namespace animz::view {
 namespace {
 
 using namespace animz::streaming;
+using Status = animz::streaming::Status;  // not animz::Status: the streamer's calls report these
 
 class StreamedPoseSource final : public PoseSource {
  public:
@@ -52,6 +53,7 @@ class StreamedPoseSource final : public PoseSource {
   std::string label() const override { return label_ + ", streamed"; }
   uint64_t size_bytes() const override { return size_; }
   std::vector<float> block_bit_rates() const override { return exact_->block_bit_rates(); }
+  uint32_t block_frames() const override { return exact_->block_frames(); }
   StreamStats stream_stats() const override {
     const PlayerCounters& c = player_->counters();
     return {true, c.resident_blocks, clip_->view().block_count(), c.misses};

@@ -53,6 +53,7 @@ void timeline_strip(App& app) {
   const std::vector<float>& errors = app.session.error_strip();
   PoseSource* lossy = app.session.lossy();
   const std::vector<float> rates = lossy ? lossy->block_bit_rates() : std::vector<float>{};
+  const uint32_t block_frames = lossy && lossy->block_frames() ? lossy->block_frames() : 1;
   const float threshold = app.draw.heat_threshold;
   ImDrawList* draw = ImGui::GetWindowDrawList();
   const ImVec2 o = ImGui::GetCursorScreenPos();
@@ -74,7 +75,7 @@ void timeline_strip(App& app) {
   draw->AddLine({o.x, y_of(threshold)}, {o.x + width, y_of(threshold)}, IM_COL32(255, 255, 255, 90));
   const float rate_top = bottom + 2.0f;
   for (size_t b = 0; b < rates.size(); ++b) {
-    const double f0 = double(b * format::kBlockFrames), f1 = std::min<double>(f0 + format::kBlockFrames, frames - 1);
+    const double f0 = double(b * block_frames), f1 = std::min<double>(f0 + block_frames, frames - 1);
     const float h = std::clamp(rates[b] / 16.0f, 0.0f, 1.0f) * rate_h;  // full height: 16 bits or more
     draw->AddRectFilled({x_of(f0), rate_top + rate_h - h}, {std::max(x_of(f1), x_of(f0) + 1.0f), rate_top + rate_h},
                         IM_COL32(90, 150, 230, 255));
@@ -92,7 +93,7 @@ void timeline_strip(App& app) {
   if (ImGui::IsItemHovered()) {
     const float u = std::clamp((ImGui::GetIO().MousePos.x - o.x) / width, 0.0f, 1.0f);
     const uint32_t f = uint32_t(std::lround(u * (frames - 1)));
-    const size_t b = f / format::kBlockFrames;
+    const size_t b = f / block_frames;
     ImGui::BeginTooltip();
     ImGui::Text("frame %u", f);
     if (f < errors.size()) ImGui::Text("max joint error %s", format_mm(errors[f]).c_str());

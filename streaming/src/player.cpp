@@ -227,7 +227,7 @@ Status Player::sample(std::span<Transform> out) {
   const uint32_t ba = clip_->view().block_of(p.frame_a), bb = clip_->view().block_of(p.frame_b);
   const BlockBuffer* a = find(ba, &failed);
   const BlockBuffer* b = a && bb == ba ? a : find(bb, &failed);
-  if (a && b && sampler_->sample(p, *a, *b, out) == Status::Ok) {
+  if (a && b && sampler_->sample(p, *a, *b, out) == animz::Status::Ok) {
     std::memcpy(held_.data(), out.data(), held_.size() * sizeof(Transform));
     primed_ = true;
     if (missing_) {

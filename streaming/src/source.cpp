@@ -16,6 +16,15 @@
 
 namespace animz::streaming {
 
+const char* describe(Status s) {
+  switch (s) {
+    case Status::NotReady: return "block not resident yet";
+    case Status::IoError: return "read error";
+    case Status::OverBudget: return "over the memory budget";
+    default: return uint8_t(s) < kStatusCount ? animz::describe(animz::Status(uint8_t(s))) : "unknown status";
+  }
+}
+
 Status StreamError::set(Status s, const char* format, ...) {
   status = s;
   va_list args;

@@ -97,7 +97,7 @@ Status Streamer::open_clip(std::unique_ptr<Source> source, StreamClip*& out, Str
   if (Status s = source->read(0, std::span(header, head), e); s != Status::Ok) return s;
   uint32_t metadata_size = 0;
   uint64_t file_size = 0;
-  if (Status s = ClipView::peek_sizes(std::span(header, head), metadata_size, file_size); s != Status::Ok) {
+  if (Status s = from_runtime(ClipView::peek_sizes(std::span(header, head), metadata_size, file_size)); s != Status::Ok) {
     if (s == Status::Truncated)
       return e.set(s, "%s: %llu bytes, shorter than the header", name, (unsigned long long)size);
     return e.set(s, "%s: %s (in the header)", name, describe(s));
@@ -113,7 +113,7 @@ Status Streamer::open_clip(std::unique_ptr<Source> source, StreamClip*& out, Str
   source->advise(0, metadata_size, Access::Sequential);
   clip->metadata_.resize(metadata_size);
   if (Status s = source->read(0, clip->metadata_, e); s != Status::Ok) return s;
-  if (Status s = ClipView::open(clip->metadata_, clip->view_); s != Status::Ok)
+  if (Status s = from_runtime(ClipView::open(clip->metadata_, clip->view_)); s != Status::Ok)
     return e.set(s, "%s: %s (in the header, sections or block index)", name, describe(s));
   const ClipView& v = clip->view_;
   if (size < v.file_size()) {
@@ -130,7 +130,7 @@ Status Streamer::open_clip(std::unique_ptr<Source> source, StreamClip*& out, Str
   decoder_options.isa = m.options.isa;
   clip->decoders_.resize(m.options.decode_threads);
   for (Decoder& d : clip->decoders_)
-    if (Status s = d.init(clip->view_, decoder_options); s != Status::Ok)
+    if (Status s = from_runtime(d.init(clip->view_, decoder_options)); s != Status::Ok)
       return e.set(s, "%s: decoder: %s", name, describe(s));
   // Without a skeleton section this may fail (NoRestPose); players must then bring their own rest pose.
   (void)clip->sampler_.init(clip->view_);
@@ -197,7 +197,7 @@ Status Streamer::create_player(StreamClip& clip, const PlayerOptions& options, s
   std::unique_ptr<Player> p(new Player());
   if (!options.rest_pose.empty()) {
     p->own_sampler_ = std::make_unique<Sampler>();
-    if (Status s = p->own_sampler_->init(v, options.rest_pose); s != Status::Ok)
+    if (Status s = from_runtime(p->own_sampler_->init(v, options.rest_pose)); s != Status::Ok)
       return e.set(s, "%s: player: %s", clip.source_->name(), describe(s));
     p->sampler_ = p->own_sampler_.get();
   } else {
@@ -536,7 +536,7 @@ void Streamer::Impl::worker_main(uint32_t index) {
                     "%s: block %u (bytes [%llu, %llu)) fails its checksum: stored %08x, computed %08x",
                     clip.source().name(), r.block, (unsigned long long)range.offset,
                     (unsigned long long)(range.offset + range.size), range.checksum, sum);
-    } else if ((s = clip.decoders_[index].decode_block(r.block, job.bytes, slot.buffer)) !=
+    } else if ((s = from_runtime(clip.decoders_[index].decode_block(r.block, job.bytes, slot.buffer))) !=
                Status::Ok) {
       error.set(s, "%s: block %u (bytes [%llu, %llu)): %s", clip.source().name(), r.block,
                 (unsigned long long)range.offset, (unsigned long long)(range.offset + range.size), describe(s));

@@ -6,8 +6,8 @@
 
 int main() {
   std::unique_ptr<animz::streaming::Source> source;
-  const animz::Status status = animz::streaming::open_mapped_file("/nonexistent/animz-consumer.animz", source);
-  if (status == animz::Status::Ok) return 1;
-  std::printf("streaming_consumer: ok (missing file refused: %s)\n", animz::describe(status));
+  const animz::streaming::Status status = animz::streaming::open_mapped_file("/nonexistent/animz-consumer.animz", source);
+  if (status == animz::streaming::Status::Ok) return 1;
+  std::printf("streaming_consumer: ok (missing file refused: %s)\n", animz::streaming::describe(status));
   return 0;
 }

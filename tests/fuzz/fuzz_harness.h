@@ -14,6 +14,7 @@
 
 #include <animz/runtime/checksum.h>
 #include <animz/runtime/clip_sampler.h>
+#include <animz/runtime/inspect.h>
 
 #include <algorithm>
 #include <cmath>
@@ -40,14 +41,14 @@ inline constexpr uint32_t kMaxJoints = 4096;
 
 namespace detail {
 
-inline bool same_values(std::span<const AnimatedTrack> tracks, const BlockBuffer& a, const BlockBuffer& b,
+inline bool same_values(std::span<const inspect::AnimatedTrack> tracks, const BlockBuffer& a, const BlockBuffer& b,
                         uint32_t first, uint32_t end) {
   if (end <= first) return true;
   for (uint32_t i = 0; i < tracks.size(); ++i) {
     const uint32_t comps = tracks[i].sub_track == format::kRotation ? 4u : 3u;
     for (uint32_t c = 0; c < comps; ++c)
       for (uint32_t f = first; f < end; ++f) {
-        const float x = a.value(i, c, f), y = b.value(i, c, f);
+        const float x = inspect::value(a, i, c, f), y = inspect::value(b, i, c, f);
         if (std::memcmp(&x, &y, 4) != 0) return false;
       }
   }
@@ -63,7 +64,7 @@ inline std::vector<Isa> isas() {
 }
 
 // Blocks through every decoder. Returns a broken promise or nullptr.
-inline const char* decode_blocks(const ClipView& view, std::span<const AnimatedTrack> tracks, Outcome& out) {
+inline const char* decode_blocks(const ClipView& view, std::span<const inspect::AnimatedTrack> tracks, Outcome& out) {
   const std::vector<Isa> isas = detail::isas();
   std::vector<Decoder> fast(isas.size());  // checksums off, one per instruction set
   Decoder checked;
@@ -83,7 +84,7 @@ inline const char* decode_blocks(const ClipView& view, std::span<const AnimatedT
       if (s == Status::Ok && !same_values(tracks, reference, other, 0, view.block_frames(b)))
         return "instruction sets disagree on a block's values";
     }
-    if (fast[0].block_rates(b, block, rates) != s) return "block_rates and decode_block disagree on the status";
+    if (inspect::block_rates(fast[0], b, block, rates) != s) return "block_rates and decode_block disagree on the status";
     if (s == Status::Ok)
       for (uint8_t r : rates)
         if (r >= format::kRateCount) return "block_rates gives an impossible rate";
@@ -160,21 +161,21 @@ inline Outcome run_view(std::span<const std::byte> bytes) {
   // Every accessor of a view that opened must be safe.
   const uint32_t joints = view.joint_count();
   volatile float sink = 0.0f;
-  (void)view.section_sizes();
+  (void)inspect::section_sizes(view);
   (void)view.duration();
   for (uint32_t j = 0; j < joints && j < kMaxJoints; ++j) {
     for (uint32_t s = 0; s < 3; ++s) (void)view.kind(j, s);
     sink = sink + view.rest(j).translation.x + float(view.parent(j)) + float(view.joint_name(j).size());
   }
-  std::vector<AnimatedTrack> tracks(view.animated_count());
-  if (view.animated_tracks(tracks) != Status::Ok) {
+  std::vector<inspect::AnimatedTrack> tracks(view.animated_count());
+  if (inspect::animated_tracks(view, tracks) != Status::Ok) {
     out.violation = "animated_tracks fails on an open view";
     return out;
   }
-  for (const AnimatedTrack& t : tracks)
+  for (const inspect::AnimatedTrack& t : tracks)
     for (uint32_t c = 0; c < t.range_components; ++c) {
       float mn = 0, ext = 0;
-      view.clip_range(t.clip_range + c, mn, ext);
+      inspect::clip_range(view, t.clip_range + c, mn, ext);
       sink = sink + mn + ext;
     }
   std::vector<Transform> pose(joints);

@@ -36,7 +36,8 @@
 namespace animz::fuzz {
 
 struct StreamOutcome {
-  Status open[3] = {Status::Ok, Status::Ok, Status::Ok};  // memory, mmap, file
+  using Status = streaming::Status;
+  Status open[3] = {Status::Ok, Status::Ok, Status::Ok};  // memory, mmap, file (open_clip)
   uint32_t poses_ok = 0, poses_failed = 0;
   const char* violation = nullptr;
 };
@@ -71,10 +72,10 @@ inline bool write_all(const std::string& path, std::span<const std::byte> bytes)
 }
 
 // Polls until the player's pose is no longer NotReady; NotReady only if the guard ran out.
-inline Status settle(streaming::Player& p, std::span<Transform> pose) {
-  Status s = p.sample(pose);
+inline streaming::Status settle(streaming::Player& p, std::span<Transform> pose) {
+  streaming::Status s = p.sample(pose);
   const auto start = std::chrono::steady_clock::now();
-  while (s == Status::NotReady) {
+  while (s == streaming::Status::NotReady) {
     if (std::chrono::steady_clock::now() - start > std::chrono::duration<double>(kReadyGuardSeconds)) break;
     std::this_thread::yield();
     p.update(0.0);
@@ -87,24 +88,24 @@ inline Status settle(streaming::Player& p, std::span<Transform> pose) {
 inline const char* play_one(streaming::StreamClip& clip, const streaming::PlayerOptions& o, ClipSampler& ref,
                             double seek_to, StreamOutcome& out) {
   std::unique_ptr<streaming::Player> p;
-  if (fuzz_streamer().create_player(clip, o, p) != Status::Ok) return "create_player fails on an open clip";
+  if (fuzz_streamer().create_player(clip, o, p) != streaming::Status::Ok) return "create_player fails on an open clip";
   const uint32_t joints = clip.view().joint_count();
   std::vector<Transform> pose(joints), want(joints);
   for (int step = 0; step < 12; ++step) {
     if (step == 4) p->seek(seek_to);
     if (step == 8) p->seek(clip.view().duration() * 0.5);
     p->update(1.0 / 60);
-    const Status s = settle(*p, pose);
-    if (s == Status::NotReady) return "a player never got its pose (hang)";
+    const streaming::Status s = settle(*p, pose);
+    if (s == streaming::Status::NotReady) return "a player never got its pose (hang)";
     const Status r = ref.sample(p->time(), o.looping, o.rounding, want);
-    if (s == Status::Ok) {
+    if (s == streaming::Status::Ok) {
       ++out.poses_ok;
       if (r != Status::Ok) return "a streamed pose is Ok where ClipSampler fails";
       if (std::memcmp(pose.data(), want.data(), pose.size() * sizeof(Transform)) != 0)
         return "a streamed pose differs from ClipSampler's";
     } else {
       ++out.poses_failed;
-      if (s == Status::BadArgument) return "sample refuses a valid call";
+      if (s == streaming::Status::BadArgument) return "sample refuses a valid call";
       if (r == Status::Ok) return "a streamed pose fails where ClipSampler decodes it";
       p->seek(double(step) / 7.0);  // a failed block stays failed until a seek
     }
@@ -136,12 +137,12 @@ inline StreamOutcome run_streaming_once(std::span<const std::byte> bytes, const 
   }
   for (int kind = 0; kind < 3; ++kind) {
     std::unique_ptr<streaming::Source> source;
-    Status s = Status::Ok;
+    streaming::Status s = streaming::Status::Ok;
     if (kind == 0)
       source = streaming::memory_source(std::vector<std::byte>(bytes.begin(), bytes.end()));
     else
       s = kind == 1 ? streaming::open_mapped_file(scratch, source) : streaming::open_streamed_file(scratch, source);
-    if (s != Status::Ok) {
+    if (s != streaming::Status::Ok) {
       out.violation = "a file source cannot open the scratch file";
       return out;
     }
@@ -152,11 +153,11 @@ inline StreamOutcome run_streaming_once(std::span<const std::byte> bytes, const 
       return out;
     }
     // The streamer also refuses bytes past the header's file size, which ClipView leaves alone.
-    if (have_ref && bytes.size() == view.file_size() && out.open[kind] != Status::Ok) {
+    if (have_ref && bytes.size() == view.file_size() && out.open[kind] != streaming::Status::Ok) {
       out.violation = "a clip ClipView opens does not open as a stream";
       return out;
     }
-    if (out.open[kind] != Status::Ok) continue;
+    if (out.open[kind] != streaming::Status::Ok) continue;
     const ClipView& v = clip->view();
     if (have_ref && v.block_count() <= kMaxStreamBlocks && v.joint_count() <= kMaxStreamJoints) {
       double seek_to = -0.25;
@@ -185,7 +186,7 @@ inline StreamOutcome run_streaming_once(std::span<const std::byte> bytes, const 
         if ((out.violation = play_one(*clip, o, ref, plan.seek, out))) break;
       }
     }
-    if (streamer.close_clip(clip) != Status::Ok && !out.violation) out.violation = "close_clip fails";
+    if (streamer.close_clip(clip) != streaming::Status::Ok && !out.violation) out.violation = "close_clip fails";
     if (out.violation) return out;
   }
   std::remove(scratch.c_str());

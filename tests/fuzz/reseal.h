@@ -3,6 +3,7 @@
 #pragma once
 
 #include <animz/runtime/checksum.h>
+#include <animz/runtime/detail/header_layout.h>
 #include <animz/runtime/clip_view.h>
 
 #include <algorithm>

@@ -1,4 +1,5 @@
-// animz runtime: decodes one block (up to 16 frames) of a compressed clip into a caller-owned buffer.
+// animz runtime: decodes one block (ClipView::block_frames() frames, at most format::kMaxBlockFrames) of a
+// compressed clip into a caller-owned buffer.
 #pragma once
 
 #include <animz/runtime/clip_view.h>
@@ -11,6 +12,9 @@ namespace animz {
 
 namespace kernels {
 struct LaneBlock;
+}
+namespace inspect {
+struct Access;
 }
 
 // The decoded frames of one block, laid out for SIMD sampling: animated sub-tracks are put in lanes
@@ -35,17 +39,16 @@ class BlockBuffer {
   uint32_t block_frames() const { return frames_; }
   // Bit f is set when frame f of the block has been decoded.
   uint32_t valid_frames() const { return valid_; }
-  // The valid_frames() mask of frames [first, first + count) of a block (count <= 32).
+  // The valid_frames() mask of frames [first, first + count) of a block (first + count <= format::kMaxBlockFrames).
   static constexpr uint32_t frame_mask(uint32_t first, uint32_t count) {
-    return (count >= 32 ? ~0u : (1u << count) - 1u) << first;
+    return (count >= format::kMaxBlockFrames ? ~0u : (1u << count) - 1u) << first;
   }
+  static_assert(format::kMaxBlockFrames <= 32, "valid_frames() is a 32-bit mask");
+  // Whether the buffer holds clip frame clip_frame decoded.
   bool holds(uint32_t clip_frame) const {
     return block_ != kNoBlock && clip_frame >= first_frame() && clip_frame - first_frame() < frames_ &&
            ((valid_ >> (clip_frame - first_frame())) & 1u);
   }
-  // Component c (0..3: x, y, z, w) of animated sub-track `track` (file order, see ClipView::animated_tracks)
-  // at frame f of the block. For tools and tests: the sampler reads the rows directly.
-  float value(uint32_t track, uint32_t c, uint32_t f) const;
   // Animated sub-tracks and lane groups the buffer was reserved for.
   uint32_t tracks() const { return uint32_t(lane_of_track_.size()); }
   uint32_t groups() const { return groups_; }
@@ -56,6 +59,7 @@ class BlockBuffer {
  private:
   friend class Decoder;
   friend class Sampler;
+  friend struct inspect::Access;  // inspect::value
   const float* rows() const;
   float* rows() { return const_cast<float*>(static_cast<const BlockBuffer*>(this)->rows()); }
   const float* row(uint32_t f) const { return rows() + size_t(f) * groups_ * 32; }
@@ -88,17 +92,19 @@ struct DecoderOptions {
 // init() it never allocates, locks or throws.
 class Decoder {
  public:
-  // Binds the decoder to a clip (which must outlive it). Allocates O(animated sub-tracks + blocks).
+  // Binds the decoder to a clip. The decoder keeps its own copy of the view (ClipView is a small trivially
+  // copyable value), so the view passed in may go away and the decoder may be moved; the clip's bytes must
+  // outlive it. Allocates O(animated sub-tracks + blocks).
   Status init(const ClipView& clip, const DecoderOptions& options = {});
 
   // Decodes every frame of block b from `bytes`, the block's own bytes (ClipView::block_range says where they
   // are in the file). Fails with ChecksumMismatch, Corrupt (rates or sizes impossible) or BadArgument. The
   // header parsed last is kept for the next call on the same block and bytes, so the bytes must not change
-  // in between. Cost (AVX2, measured): about 1.3 ns per animated sub-track per frame, plus 6 ns per
-  // sub-track for the block's header, plus the checksum (0.3 ns per byte) on first use.
+  // in between. Cost: the block's header (O(animated sub-tracks)), then O(animated sub-tracks) per frame, plus
+  // the checksum on first use (docs/performance.md has the measured figures). No allocation.
   Status decode_block(uint32_t b, std::span<const std::byte> bytes, BlockBuffer& out);
   // Same, reading the block from the view, which must hold the whole file.
-  Status decode_block(uint32_t b, BlockBuffer& out) { return decode_block(b, clip_->block_bytes(b), out); }
+  Status decode_block(uint32_t b, BlockBuffer& out) { return decode_block(b, clip_.block_bytes(b), out); }
 
   // Decodes only frames [frame, frame + count) of block b (frame is relative to the block), for seeks and
   // scrubbing: every sample's bit offset follows from the block's rates, so nothing else is read. Other
@@ -106,11 +112,8 @@ class Decoder {
   // decode_block, plus count frames.
   Status decode_frames(uint32_t b, std::span<const std::byte> bytes, uint32_t frame, uint32_t count, BlockBuffer& out);
 
-  // The 4-bit rate index (format::kBitRates) of every animated sub-track in block b, for tools.
-  Status block_rates(uint32_t b, std::span<const std::byte> bytes, std::span<uint8_t> rates);
-
-  const ClipView& clip() const { return *clip_; }
-  std::span<const AnimatedTrack> tracks() const { return tracks_; }
+  // The decoder's copy of the view it was bound to (an empty view before init()).
+  const ClipView& clip() const { return clip_; }
   Isa isa() const { return isa_; }
   // Heap bytes the decoder holds after init(): a byte per block and about 120 per animated sub-track (with
   // keep_headers, about 60 more per animated sub-track per block).
@@ -118,14 +121,15 @@ class Decoder {
 
  private:
   friend class Sampler;
+  friend struct inspect::Access;  // inspect::block_rates
   Status parse(uint32_t b, std::span<const std::byte> bytes);
   // The per-lane state parse() fills.
   kernels::LaneBlock lane_block();
 
-  const ClipView* clip_ = nullptr;
+  ClipView clip_;
   DecoderOptions options_;
   Isa isa_ = Isa::Scalar;
-  std::vector<AnimatedTrack> tracks_;
+  uint32_t track_count_ = 0;  // animated sub-tracks (lanes)
   std::vector<uint32_t> lane_of_track_;
   uint32_t groups_ = 0;
   uint32_t header_bytes_ = 0;

@@ -7,7 +7,7 @@
 namespace animz {
 
 // A 32-bit hash of size bytes (8 bytes per step, multiply-xorshift mixing). Not cryptographic: it catches
-// corruption and truncation, not tampering. Cost: about 0.2 ns per byte.
+// corruption and truncation, not tampering. Cost: O(size), a multiply per 8 bytes (docs/performance.md).
 uint32_t checksum(const void* data, size_t size);
 
 }  // namespace animz

@@ -8,11 +8,12 @@ namespace animz {
 
 class ClipSampler {
  public:
-  // The view must hold the whole file and outlive the sampler. Allocates two block buffers.
+  // The view must hold the whole file; the sampler keeps a copy of the view (Decoder::init), so only the
+  // file's bytes must outlive it, and the sampler may be moved. Allocates two block buffers.
   Status init(const ClipView& clip, const DecoderOptions& options = {}, std::span<const Transform> rest_pose = {});
 
   // Playback: the pose at t, decoding whole blocks and keeping the last two, so playing forward or backward
-  // decodes each block once. Cost: O(joints) per pose plus one block decode per 16 frames.
+  // decodes each block once. Cost: O(joints) per pose plus one block decode per ClipView::block_frames() frames.
   Status sample(double t, Looping looping, Rounding rounding, std::span<Transform> out);
   Status sample_joint(double t, Looping looping, uint32_t joint, Transform& out);
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <animz/runtime/format.h>
+#include <animz/runtime/status.h>
 #include <animz/runtime/transform.h>
 
 #include <cstddef>
@@ -11,31 +12,9 @@
 
 namespace animz {
 
-// Every runtime call reports failure through a Status; nothing in the runtime throws.
-enum class Status : uint8_t {
-  Ok,
-  Truncated,         // fewer bytes than the header or the block index says
-  BadMagic,          // not an .animz file
-  UnsupportedVersion,
-  Corrupt,           // a count, offset, flag or value is impossible
-  ChecksumMismatch,  // the metadata or a block does not match its checksum
-  BadArgument,       // the caller passed an out-of-range block, frame, buffer or span
-  NoRestPose,        // the clip drops rest-pose tracks, has no skeleton section and none was supplied
-  NotReady,          // streaming: the block is not resident yet
-  IoError,           // streaming: a read failed
-  OverBudget,        // streaming: the memory budget cannot hold another ring
-};
-
-// A short English description of a status, e.g. "block checksum mismatch".
-const char* describe(Status status);
-
-// An animated sub-track, in file order.
-struct AnimatedTrack {
-  uint16_t joint;
-  uint8_t sub_track;       // format::SubTrack
-  uint8_t range_components;  // clip range components: 3, or 4 for drop-largest rotations
-  uint32_t clip_range;     // index of its first (min, extent) pair, for ClipView::clip_range
-};
+namespace inspect {
+struct Access;
+}
 
 // Where a block's bytes are in the file.
 struct BlockRange {
@@ -99,11 +78,6 @@ class ClipView {
   std::span<const std::byte> block_bytes(uint32_t b) const;
 
   format::TrackKind kind(uint32_t joint, uint32_t sub_track) const;
-  // Fills out (animated_count() entries) with the animated sub-tracks in file order. Cost: O(joints).
-  Status animated_tracks(std::span<AnimatedTrack> out) const;
-  // Clip range pair i (see AnimatedTrack::clip_range): component minimum and extent (version 2 rotations:
-  // decoded from their u16 codes).
-  void clip_range(uint32_t i, float& min, float& extent) const;
   // Writes every constant sub-track's value into pose (joint_count entries); other sub-tracks are untouched.
   Status apply_constants(std::span<Transform> pose) const;
 
@@ -113,17 +87,11 @@ class ClipView {
   Transform rest(uint32_t joint) const;
   std::string_view joint_name(uint32_t joint) const;
 
-  // Sizes of the sections, for `animz info`. header is the fixed header; records the version-2 metadata
-  // records (name, source, start time, skeleton hash, and any a later writer added).
-  struct SectionSizes {
-    uint32_t header, records, kinds, constants, clip_ranges, block_index, skeleton;
-  };
-  SectionSizes section_sizes() const;
-
   const std::byte* data() const { return bytes_; }
   size_t size() const { return size_; }
 
  private:
+  friend struct inspect::Access;  // inspect.h: the clip ranges, animated sub-tracks and section sizes, for tools
   static Status open_v1(const std::byte* p, uint64_t size, ClipView& v);
   static Status open_v2(const std::byte* p, uint64_t size, ClipView& v);
   // The sections from kinds to the skeleton, laid out alike in every version (v1 pads kinds and drops to 4).

@@ -44,8 +44,8 @@ class Sampler {
 
   // Writes the pose at p into out (joint_count transforms, local space). `a` must hold frame p.frame_a and `b`
   // frame p.frame_b (pass the same buffer twice when one block holds both); else BadArgument and out is left
-  // untouched. Cost (AVX2, measured): about 0.5 ns per joint to copy the base pose plus 1.5 ns per animated
-  // sub-track; no allocation.
+  // untouched. Cost: a copy of the base pose (O(joints)) plus O(animated sub-tracks) for the blend; no
+  // allocation (docs/performance.md has the measured figures).
   Status sample(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b, std::span<Transform> out) const;
 
   // One joint only. Cost: O(1).
@@ -55,7 +55,7 @@ class Sampler {
   // Random access without a block buffer: parses block b (its bytes, as for Decoder::decode_block), decodes
   // frames p.frame_a and p.frame_b, which must both lie in it, and blends them straight into out. `decoder`
   // must be bound to the same clip. Fails as decode_frames does, or with BadArgument. Cost: the block header
-  // (about 6 ns per animated sub-track with AVX2), then two frames and the blend; no allocation.
+  // (O(animated sub-tracks)), then two frames and the blend; no allocation.
   Status sample_block(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p,
                       std::span<Transform> out) const;
   // The same for one joint: the block header, then only that joint's sub-tracks.

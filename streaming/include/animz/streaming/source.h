@@ -4,6 +4,7 @@
 #pragma once
 
 #include <animz/runtime/clip_view.h>
+#include <animz/streaming/status.h>
 
 #include <cstddef>
 #include <cstdint>
