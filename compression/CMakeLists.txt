@@ -32,6 +32,7 @@ add_library(animz_interchange
   src/import_gltf.cpp
   src/export_acl_sjson.cpp
   src/export_gltf.cpp
+  src/export_gltf_into.cpp
 )
 add_library(animz::interchange ALIAS animz_interchange)
 set_target_properties(animz_interchange PROPERTIES EXPORT_NAME interchange OUTPUT_NAME animz_interchange)

@@ -2,7 +2,7 @@
 # that the data packages' files are really on disk, and configures + builds a CMake build directory.
 #
 #   source scripts/setup.sh
-#   animz_setup                        # packages and data; fast when everything is already there
+#   animz_setup                        # packages, data and the npm glTF clients; fast when all are there
 #   animz_build DIR [CMAKE_ARGS...]    # configure and build DIR with -j$ANIMZ_JOBS (default 2)
 #
 # Only Debian 12 (apt-get, dpkg) is supported; run as root (or with sudo available).
@@ -26,6 +26,11 @@ declare -A ANIMZ_DATA_TREE=(
   [castle-game-engine-doc]=/usr/share/doc/castle-game-engine-doc
 )
 ANIMZ_JOBS=${ANIMZ_JOBS:-2}
+# glTF clients from the ecosystem that tests/cli_gltf_test.cpp runs on `animz decompress --into` output under node:
+# the Khronos validator and three.js (GLTFLoader). Installed by npm into ANIMZ_NPM_DIR, outside the source tree and
+# never committed; tests/CMakeLists.txt reads the same default. Versions pinned so that a run is repeatable.
+ANIMZ_NPM_DIR=${ANIMZ_NPM_DIR:-${HOME:-/root}/.cache/animz/npm}
+ANIMZ_NPM_PACKAGES=(gltf-validator@2.0.0-dev.3.10 three@0.187.0)
 
 animz_say() { printf '[animz] %s\n' "$*"; }
 animz_die() { printf '[animz] error: %s\n' "$*" >&2; exit 1; }
@@ -110,6 +115,35 @@ animz_setup() {
     done
   fi
   animz_say "data: BVH clips in /usr/share/assimp/models/BVH, glTF characters in ${ANIMZ_DATA_TREE[castle-game-engine-doc]}/examples"
+  animz_npm_setup
+}
+
+# The npm packages of ANIMZ_NPM_PACKAGES in ANIMZ_NPM_DIR, and node and npm for them (Debian: nodejs npm). Never
+# fatal: without them the glTF client tests skip with a message saying what is missing.
+animz_npm_setup() {
+  if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+    animz_say "npm: node or npm is missing: installing Debian's nodejs npm"
+    animz_apt_update_once
+    if ! animz_apt_get install -y -q --no-install-recommends nodejs npm; then
+      animz_say "npm: could not install nodejs npm: the glTF client tests will skip"
+      return 0
+    fi
+  fi
+  local p missing=()
+  for p in "${ANIMZ_NPM_PACKAGES[@]}"; do
+    grep -qs "\"version\": \"${p##*@}\"" "$ANIMZ_NPM_DIR/node_modules/${p%@*}/package.json" || missing+=("$p")
+  done
+  if [[ ${#missing[@]} -eq 0 ]]; then
+    animz_say "npm: ${ANIMZ_NPM_PACKAGES[*]} are in $ANIMZ_NPM_DIR"
+    return 0
+  fi
+  animz_say "npm: installing ${ANIMZ_NPM_PACKAGES[*]} into $ANIMZ_NPM_DIR"
+  mkdir -p "$ANIMZ_NPM_DIR"
+  # All of them at once: npm prunes what an install does not name.
+  if ! npm install --prefix "$ANIMZ_NPM_DIR" --no-audit --no-fund --loglevel=error "${ANIMZ_NPM_PACKAGES[@]}"; then
+    animz_say "npm: the install failed (no network?): the glTF client tests will skip"
+  fi
+  return 0
 }
 
 # animz_build DIR [CMAKE_ARGS...]: configures (again, so changed arguments take effect) and builds DIR.

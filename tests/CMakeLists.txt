@@ -31,8 +31,20 @@ animz_test(runtime_test runtime_test.cpp LIBS animz::compression glm::glm)
 animz_test(streaming_test streaming_test.cpp LIBS animz::streaming animz::compression)
 animz_test(additive_test additive_test.cpp LIBS animz::compression)
 # The animz command-line tool, run as a subprocess.
-animz_test(cli_test cli_test.cpp LIBS animz::compression)
+animz_test(cli_test cli_test.cpp cli_gltf_test.cpp LIBS animz::compression)
 target_compile_definitions(cli_test PRIVATE ANIMZ_CLI="$<TARGET_FILE:animz>")
+# glTF clients from npm for decompress --into (tests/gltf_client/): scripts/setup.sh installs three and
+# gltf-validator into ANIMZ_NPM_DIR (default ~/.cache/animz/npm, outside the source tree); the cases skip when node
+# or the packages are missing.
+find_program(ANIMZ_NODE node)
+if(DEFINED ENV{ANIMZ_NPM_DIR})
+  set(ANIMZ_NPM_DIR_DEFAULT "$ENV{ANIMZ_NPM_DIR}")
+else()
+  set(ANIMZ_NPM_DIR_DEFAULT "$ENV{HOME}/.cache/animz/npm")
+endif()
+set(ANIMZ_NPM_DIR "${ANIMZ_NPM_DIR_DEFAULT}" CACHE PATH "Folder of the npm packages the glTF client tests use")
+target_compile_definitions(cli_test PRIVATE ANIMZ_NODE="$<$<BOOL:${ANIMZ_NODE}>:${ANIMZ_NODE}>"
+  ANIMZ_NODE_MODULES="${ANIMZ_NPM_DIR}/node_modules" ANIMZ_GLTF_CLIENT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/gltf_client")
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(cli_test animz)

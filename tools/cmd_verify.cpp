@@ -23,33 +23,6 @@ namespace animz::cli {
 
 namespace {
 
-bool matches(const Clip& c, const ClipView& v) {
-  return c.joint_count() == v.joint_count() && c.frame_count == v.frame_count();
-}
-
-// Index of the clip of `imported` that fits the file, or -1. The candidates are the clips --clip selects (all
-// without it); of those with the file's joint and frame counts, the one the file names (format v2), else (older
-// files) the one `animz compress` would have named this file after (glTF clips of one character often share their frame counts), else the first. A --clip that
-// selects clips none of which fits gives its first, so the mismatch is reported by name.
-int pick(const Import& imported, const ClipView& v, const std::vector<std::string>& wanted, const std::string& source,
-         const std::string& file) {
-  int first = -1, first_selected = -1, named = -1;
-  const std::string stem = file_stem(file);
-  for (size_t i = 0; i < imported.clips.size(); ++i) {
-    const Clip& c = imported.clips[i];
-    if (!clip_selected(c.name, wanted)) continue;
-    if (first_selected < 0) first_selected = int(i);
-    if (!matches(c, v)) continue;
-    // A format v2 file names its clip: that one, whatever the file is called now.
-    if (!v.clip_name().empty() && c.name == v.clip_name()) return int(i);
-    // The names compress gives ({name}, {stem}_{clip}, {clip}: naming.h) point at this clip.
-    if (named < 0 && (stem == sanitize(file_stem(source) + "_" + c.name) || stem == sanitize(c.name))) named = int(i);
-    if (first < 0) first = int(i);
-  }
-  if (named >= 0) return named;
-  return first >= 0 || wanted.empty() ? first : first_selected;
-}
-
 std::string describe_bound(const Clip& clip) {
   const JointError& first = clip.joint_error[0];
   bool same_threshold = true, same_shell = true;
@@ -122,12 +95,12 @@ Verdict verify_one(const Options& o, SourceCache& sources, const std::string& pa
   const ClipView& v = file->view;
   const std::string& source = sources.path();
   Import* imported = &sources.get(sources.own_rate());
-  int index = pick(*imported, v, o.clips, source, file->path);
+  int index = pick_clip(*imported, v, o.clips, source, file->path);
   // A glTF clip compressed at another rate than its own imports with other frame counts: try FILE's rate.
-  if ((index < 0 || !matches(imported->clips[size_t(index)], v)) && sources.own_rate() == 0.0f &&
+  if ((index < 0 || !clip_fits(imported->clips[size_t(index)], v)) && sources.own_rate() == 0.0f &&
       (ends_with_ci(source, ".gltf") || ends_with_ci(source, ".glb"))) {
     imported = &sources.get(v.sample_rate());
-    index = pick(*imported, v, o.clips, source, file->path);
+    index = pick_clip(*imported, v, o.clips, source, file->path);
   }
   if (index < 0) {
     if (!o.clips.empty()) throw Error(source + ": no clip matches --clip " + o.clips[0]);
@@ -135,7 +108,7 @@ Verdict verify_one(const Options& o, SourceCache& sources, const std::string& pa
                 std::to_string(v.frame_count()) + " frames of " + file->path);
   }
   Clip raw = imported->clips[size_t(index)];  // a copy: the error options change it
-  if (!matches(raw, v))
+  if (!clip_fits(raw, v))
     throw Error(source + ": clip '" + raw.name + "' has " + std::to_string(raw.joint_count()) + " joints and " +
                 std::to_string(raw.frame_count) + " frames, " + file->path + " has " + std::to_string(v.joint_count()) +
                 " and " + std::to_string(v.frame_count()));

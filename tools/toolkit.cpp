@@ -74,6 +74,28 @@ Skeleton skeleton_from_source(const std::string& source, uint32_t joint_count) {
   throw Error(source + ": no clip with " + std::to_string(joint_count) + " joints to take the skeleton from");
 }
 
+bool clip_fits(const Clip& c, const ClipView& v) {
+  return c.joint_count() == v.joint_count() && c.frame_count == v.frame_count();
+}
+
+int pick_clip(const Import& imported, const ClipView& v, const std::vector<std::string>& wanted,
+              const std::string& source, const std::string& file) {
+  int first = -1, first_selected = -1, named = -1;
+  const std::string stem = file_stem(file);
+  for (size_t i = 0; i < imported.clips.size(); ++i) {
+    const Clip& c = imported.clips[i];
+    if (!clip_selected(c.name, wanted)) continue;
+    if (first_selected < 0) first_selected = int(i);
+    if (!clip_fits(c, v)) continue;
+    // A format v2 file names its clip: that one, whatever the file is called now.
+    if (!v.clip_name().empty() && c.name == v.clip_name()) return int(i);
+    if (named < 0 && (stem == sanitize(file_stem(source) + "_" + c.name) || stem == sanitize(c.name))) named = int(i);
+    if (first < 0) first = int(i);
+  }
+  if (named >= 0) return named;
+  return first >= 0 || wanted.empty() ? first : first_selected;
+}
+
 void ErrorOptions::add_to(Parser& p) {
   p.number("--threshold", "MM", "a length in mm", "error bound in millimetres (default 0.1)", &threshold_mm, Positive);
   p.number("--shell", "MM", "a length in mm",

@@ -45,6 +45,17 @@ Clip decode_clip(const AnimzFile& file, const Skeleton& skeleton);
 // The skeleton of the first clip of SOURCE that has joint_count joints; throws Error naming SOURCE if none.
 Skeleton skeleton_from_source(const std::string& source, uint32_t joint_count);
 
+// Whether clip c has the joint and frame counts of the file v.
+bool clip_fits(const Clip& c, const ClipView& v);
+
+// Index of the clip of `imported` (from SOURCE `source`) that the file v at path `file` was made from, or -1. The
+// candidates are the clips `wanted` selects (clip_selected; all without it); of those that fit (clip_fits), the
+// one the file names (format v2), else (older files) the one `animz compress` would have named this file after
+// ({name}, {stem}_{clip}, {clip}: glTF clips of one character often share their frame counts), else the first.
+// A `wanted` that selects clips none of which fits gives its first, so the mismatch is reported by name.
+int pick_clip(const Import& imported, const ClipView& v, const std::vector<std::string>& wanted,
+              const std::string& source, const std::string& file);
+
 // --threshold, --shell and --high-accuracy, shared by compress, verify and decompress; both in mm, like every
 // length the tools print. A threshold or shell left at 0 keeps what the importer chose (0.1 mm, 30 mm, an ACL
 // clip's own vertex_distance).

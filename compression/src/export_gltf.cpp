@@ -3,6 +3,9 @@
 
 #include <tiny_gltf.h>
 
+#include "gltf_model.h"
+
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -60,50 +63,74 @@ Mat4 affine_inverse(const Mat4& m) {
   return r;
 }
 
-class Builder {
- public:
-  tinygltf::Model model;
-
-  Builder() {
-    model.asset.version = "2.0";
-    model.asset.generator = "animz";
-    model.buffers.emplace_back();
-  }
-
-  // Appends floats to the one buffer as a new buffer view and returns an accessor over it.
-  int accessor(const std::vector<float>& values, int type, size_t count, bool min_max = false) {
-    std::vector<unsigned char>& data = model.buffers[0].data;
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = data.size();
-    view.byteLength = values.size() * sizeof(float);
-    data.resize(data.size() + view.byteLength);
-    std::memcpy(data.data() + view.byteOffset, values.data(), view.byteLength);
-    model.bufferViews.push_back(view);
-
-    tinygltf::Accessor a;
-    a.bufferView = int(model.bufferViews.size() - 1);
-    a.byteOffset = 0;
-    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-    a.type = type;
-    a.count = count;
-    if (min_max && !values.empty()) {  // glTF requires min and max on animation inputs
-      a.minValues = {values.front()};
-      a.maxValues = {values.back()};
-    }
-    model.accessors.push_back(a);
-    return int(model.accessors.size() - 1);
-  }
-};
-
 }  // namespace
+
+namespace gltf {
+
+std::vector<float> key_times(const Clip& clip) {
+  std::vector<float> times(clip.frame_count);
+  // On the source's timeline: a clip that started at 2 s in its file starts there again.
+  for (uint32_t f = 0; f < clip.frame_count; ++f) times[f] = float(clip.start_time + double(f) / clip.sample_rate);
+  return times;
+}
+
+std::vector<float> key_values(const Clip& clip, uint32_t joint, Path path) {
+  std::vector<float> out;
+  out.reserve(size_t(clip.frame_count) * (path == Path::Rotation ? 4 : 3));
+  Quat prev = clip.frame_count ? clip.at(0, joint).rotation : Quat{};
+  for (uint32_t f = 0; f < clip.frame_count; ++f) {
+    const Transform& x = clip.at(f, joint);
+    if (path == Path::Rotation) {
+      Quat q = x.rotation;
+      // glTF's slerp need not take the short way: keep consecutive keys in one hemisphere.
+      if (double(prev.x) * q.x + double(prev.y) * q.y + double(prev.z) * q.z + double(prev.w) * q.w < 0.0)
+        q = {-q.x, -q.y, -q.z, -q.w};
+      out.insert(out.end(), {q.x, q.y, q.z, q.w});
+      prev = q;
+    } else {
+      const Vec3& v = path == Path::Translation ? x.translation : x.scale;
+      out.insert(out.end(), {v.x, v.y, v.z});
+    }
+  }
+  return out;
+}
+
+int add_accessor(tinygltf::Model& model, int buffer, const std::vector<float>& values, int type, size_t count,
+                 bool min_max) {
+  std::vector<unsigned char>& data = model.buffers[size_t(buffer)].data;
+  data.resize((data.size() + 3) & ~size_t(3), 0);
+  tinygltf::BufferView view;
+  view.buffer = buffer;
+  view.byteOffset = data.size();
+  view.byteLength = values.size() * sizeof(float);
+  data.resize(data.size() + view.byteLength);
+  if (view.byteLength) std::memcpy(data.data() + view.byteOffset, values.data(), view.byteLength);
+  model.bufferViews.push_back(view);
+
+  tinygltf::Accessor a;
+  a.bufferView = int(model.bufferViews.size() - 1);
+  a.byteOffset = 0;
+  a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  a.type = type;
+  a.count = count;
+  if (min_max && !values.empty()) {  // glTF requires min and max on animation inputs
+    a.minValues = {*std::min_element(values.begin(), values.end())};
+    a.maxValues = {*std::max_element(values.begin(), values.end())};
+  }
+  model.accessors.push_back(a);
+  return int(model.accessors.size() - 1);
+}
+
+}  // namespace gltf
 
 std::vector<std::byte> to_gltf(const Clip& clip, bool binary) {
   validate(clip, clip.name.empty() ? "clip" : clip.name);
   const Skeleton& s = clip.skeleton;
   const uint32_t n = clip.joint_count();
-  Builder b;
-  tinygltf::Model& m = b.model;
+  tinygltf::Model m;
+  m.asset.version = "2.0";
+  m.asset.generator = "animz";
+  m.buffers.emplace_back();
 
   // Node j is joint j, so parents precede children and the node order is the joint order.
   m.nodes.resize(n);
@@ -134,22 +161,19 @@ std::vector<std::byte> to_gltf(const Clip& clip, bool binary) {
     for (double v : affine_inverse(object[j])) inverse_bind.push_back(float(v));
   tinygltf::Skin skin;
   skin.name = "skeleton";
-  skin.inverseBindMatrices = b.accessor(inverse_bind, TINYGLTF_TYPE_MAT4, n);
+  skin.inverseBindMatrices = gltf::add_accessor(m, 0, inverse_bind, TINYGLTF_TYPE_MAT4, n);
   skin.skeleton = scene.nodes.size() == 1 ? scene.nodes[0] : -1;
   for (uint32_t j = 0; j < n; ++j) skin.joints.push_back(int(j));
   m.skins.push_back(skin);
 
-  std::vector<float> times(clip.frame_count);
-  // On the source's timeline: a clip that started at 2 s in its file starts there again.
-  for (uint32_t f = 0; f < clip.frame_count; ++f) times[f] = float(clip.start_time + double(f) / clip.sample_rate);
-  const int input = b.accessor(times, TINYGLTF_TYPE_SCALAR, clip.frame_count, true);
+  const int input = gltf::add_accessor(m, 0, gltf::key_times(clip), TINYGLTF_TYPE_SCALAR, clip.frame_count, true);
 
   tinygltf::Animation anim;
   anim.name = clip.name;
-  auto channel = [&](uint32_t joint, const char* path, const std::vector<float>& values, int type) {
+  auto channel = [&](uint32_t joint, const char* path, gltf::Path which, int type) {
     tinygltf::AnimationSampler sampler;
     sampler.input = input;
-    sampler.output = b.accessor(values, type, clip.frame_count);
+    sampler.output = gltf::add_accessor(m, 0, gltf::key_values(clip, joint, which), type, clip.frame_count);
     sampler.interpolation = "LINEAR";
     anim.samplers.push_back(sampler);
     tinygltf::AnimationChannel c;
@@ -158,31 +182,10 @@ std::vector<std::byte> to_gltf(const Clip& clip, bool binary) {
     c.target_path = path;
     anim.channels.push_back(c);
   };
-  std::vector<float> rot, vec;
   for (uint32_t j = 0; j < n; ++j) {
-    rot.clear();
-    Quat prev = clip.at(0, j).rotation;
-    for (uint32_t f = 0; f < clip.frame_count; ++f) {
-      Quat q = clip.at(f, j).rotation;
-      // glTF's slerp need not take the short way: keep consecutive keys in one hemisphere.
-      if (double(prev.x) * q.x + double(prev.y) * q.y + double(prev.z) * q.z + double(prev.w) * q.w < 0.0)
-        q = {-q.x, -q.y, -q.z, -q.w};
-      rot.insert(rot.end(), {q.x, q.y, q.z, q.w});
-      prev = q;
-    }
-    channel(j, "rotation", rot, TINYGLTF_TYPE_VEC4);
-    vec.clear();
-    for (uint32_t f = 0; f < clip.frame_count; ++f) {
-      const Vec3& t = clip.at(f, j).translation;
-      vec.insert(vec.end(), {t.x, t.y, t.z});
-    }
-    channel(j, "translation", vec, TINYGLTF_TYPE_VEC3);
-    vec.clear();
-    for (uint32_t f = 0; f < clip.frame_count; ++f) {
-      const Vec3& v = clip.at(f, j).scale;
-      vec.insert(vec.end(), {v.x, v.y, v.z});
-    }
-    channel(j, "scale", vec, TINYGLTF_TYPE_VEC3);
+    channel(j, "rotation", gltf::Path::Rotation, TINYGLTF_TYPE_VEC4);
+    channel(j, "translation", gltf::Path::Translation, TINYGLTF_TYPE_VEC3);
+    channel(j, "scale", gltf::Path::Scale, TINYGLTF_TYPE_VEC3);
   }
   m.animations.push_back(anim);
 

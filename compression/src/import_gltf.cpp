@@ -4,6 +4,7 @@
 #include <animz/compression/import.h>
 
 #include "file_io.h"
+#include "gltf_model.h"
 
 #include <tiny_gltf.h>
 
@@ -336,6 +337,7 @@ class Importer {
     if (m_.animations.empty()) out_.notes.push_back(path_ + ": the file has no animations, so no clips");
     load_mesh();
     if (out_.mesh) out_.mesh_skeleton = skeleton_;
+    out_.joint_nodes = node_of_joint_;
     return std::move(out_);
   }
 
@@ -1019,40 +1021,75 @@ class Importer {
   std::map<int, std::vector<double>> times_;
 };
 
+// Keeps the encoded bytes of an image stored under a uri, for a writer to embed (gltf::Loaded::image_bytes).
+bool keep_image(tinygltf::Image* image, const int index, std::string*, std::string*, int, int,
+                const unsigned char* bytes, int size, void* self) {
+  if (image->bufferView < 0 && size > 0)
+    (*static_cast<std::map<int, std::vector<unsigned char>>*>(self))[index].assign(bytes, bytes + size);
+  return true;
+}
+
+// Runs body, turning what tinygltf or the standard library throws into Error "path: glTF: ...".
+template <typename F>
+auto guarded(const std::string& path, F&& body) {
+  try {
+    return body();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(path + ": glTF: " + one_line(e.what()));
+  }
+}
+
 }  // namespace
 
-Import import_gltf(const std::string& path, const ImportOptions& options) {
+namespace gltf {
+
+Loaded load(const std::string& path, const ImportOptions& options, bool keep_images) {
   // Read by the one bounded reader (a regular file, at most 2 GiB: tinygltf takes an unsigned int length).
   const std::string text = read_text_file(path);
   const bool binary = text.size() >= 4 && std::memcmp(text.data(), "glTF", 4) == 0;
   ExternalFiles files(path, options.resource_folders);
+  Loaded out;
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(skip_image, nullptr);
+  if (keep_images)
+    loader.SetImageLoader(keep_image, &out.image_bytes);
+  else
+    loader.SetImageLoader(skip_image, nullptr);
   loader.SetFsCallbacks({&ExternalFiles::exists, &ExternalFiles::expand, &ExternalFiles::read,
                          &ExternalFiles::write, &files});
-  tinygltf::Model model;
-  std::string err, warn;
-  try {
+  return guarded(path, [&] {
+    std::string err, warn;
     const auto* bytes = reinterpret_cast<const unsigned char*>(text.data());
-    const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes, unsigned(text.size()), files.base())
-                           : loader.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()),
+    const bool ok = binary ? loader.LoadBinaryFromMemory(&out.model, &err, &warn, bytes, unsigned(text.size()),
+                                                         files.base())
+                           : loader.LoadASCIIFromString(&out.model, &err, &warn, text.data(), unsigned(text.size()),
                                                         files.base());
     if (!ok) {
       if (!files.refused().empty()) throw Error(path + ": " + files.refused());
       throw Error(path + ": not a valid glTF file: " +
                   (err.empty() ? std::string("the loader gives no reason") : one_line(err)));
     }
-    Import out = Importer(path, model, options).run();
     std::istringstream lines(warn);
     for (std::string line; std::getline(lines, line);)
       if (!line.empty()) out.notes.push_back(path + ": glTF loader: " + one_line(line));
     if (!files.refused().empty()) out.notes.push_back(path + ": " + files.refused());
+    return std::move(out);
+  });
+}
+
+Import import_model(const std::string& path, const Loaded& loaded, const ImportOptions& options) {
+  return guarded(path, [&] {
+    Import out = Importer(path, loaded.model, options).run();
+    out.notes.insert(out.notes.end(), loaded.notes.begin(), loaded.notes.end());
     return out;
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw Error(path + ": glTF: " + one_line(e.what()));
-  }
+  });
+}
+
+}  // namespace gltf
+
+Import import_gltf(const std::string& path, const ImportOptions& options) {
+  return gltf::import_model(path, gltf::load(path, options, false), options);
 }
 
 }  // namespace animz::offline
