@@ -100,6 +100,9 @@ struct ClipResult {
 
 // Which figures to take (--only decode,forward,...): all by default; fewer for profiling under callgrind.
 std::string g_only;
+// --write stored: every ClipSampler writes only the sub-tracks the clip stores (PoseWrite::Stored), as ACL's
+// writer skips the ones at the bind pose; the engine keeps its bind pose in the output.
+PoseWrite g_write = PoseWrite::All;
 bool want(const char* what) {
   return g_only.empty() || ("," + g_only + ",").find("," + std::string(what) + ",") != std::string::npos;
 }
@@ -151,7 +154,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
   }
 
   ClipSampler sampler;
-  check(sampler.init(view), label + ": sampler init");
+  check(sampler.init(view, {}, {}, g_write), label + ": sampler init");
   std::vector<Transform> pose(view.joint_count());
   // Before commit 1e16d55, ClipSampler::load could evict the block holding frame_a while loading frame_b's, and
   // sample() failed with BadArgument. Such a failure is retried (the retry succeeds) and counted, so a
@@ -185,24 +188,31 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
       check(sampler.seek((view.block_frames() - 0.5) / rate, Looping::Clamp, Rounding::None, pose), "seek");
   };
 
+  // A one-block clip keeps its block from pass to pass, so its passes are repeated within one piece until the
+  // piece holds kPosesPerPiece poses: a piece of one or two poses would measure the clock, not the pose.
+  const uint32_t one_block_repeats = view.block_count() == 1 ? (kPosesPerPiece + frames - 1) / frames : 1;
+
   // Forward playback at every frame time, in pieces of kPosesPerPiece frames (4 blocks' worth).
   if (want("forward")) {
     auto piece = [&](uint32_t c) {
       const uint32_t first = c * kPosesPerPiece, end = std::min(frames, first + kPosesPerPiece);
-      for (uint32_t f = first; f < end; ++f) sample(double(f) / rate);
+      for (uint32_t k = 0; k < one_block_repeats; ++k)
+        for (uint32_t f = first; f < end; ++f) sample(double(f) / rate);
       g_sink = g_sink + pose[c % pose.size()].rotation.x;
-      return end - first;
+      return (end - first) * one_block_repeats;
     };
     r.set(kForward, measure_passes(piece, evict_buffers, pieces(frames, kPosesPerPiece), budget_ns));
   }
   // Forward playback at 60 Hz display times (interpolating between frames).
   if (want("forward60")) {
     const uint32_t poses = uint32_t(std::floor(double(view.duration()) * 60.0)) + 1;
+    const uint32_t repeats = view.block_count() == 1 ? (kPosesPerPiece + poses - 1) / poses : 1;
     auto piece = [&](uint32_t c) {
       const uint32_t first = c * kPosesPerPiece, end = std::min(poses, first + kPosesPerPiece);
-      for (uint32_t i = first; i < end; ++i) sample(double(i) / 60.0);
+      for (uint32_t k = 0; k < repeats; ++k)
+        for (uint32_t i = first; i < end; ++i) sample(double(i) / 60.0);
       g_sink = g_sink + pose[c % pose.size()].rotation.y;
-      return end - first;
+      return (end - first) * repeats;
     };
     r.set(kForward60, measure_passes(piece, evict_buffers, pieces(poses, kPosesPerPiece), budget_ns));
   }
@@ -267,7 +277,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
     ClipSampler kept;
     DecoderOptions keep;
     keep.keep_headers = true;
-    check(kept.init(view, keep), label + ": sampler init (keep_headers)");
+    check(kept.init(view, keep, {}, g_write), label + ": sampler init (keep_headers)");
     auto forward = [&](uint32_t c) {
       const uint32_t first = c * kPosesPerPiece, end = std::min(frames, first + kPosesPerPiece);
       for (uint32_t f = first; f < end; ++f) check(kept.sample(double(f) / rate, Looping::Clamp, Rounding::None, pose), label + ": sample");
@@ -422,13 +432,33 @@ int main(int argc, char** argv) {
   p.number("--seeks", "N", "a whole number", "random times per pass (default 2048)", &seeks, animz::cli::Positive);
   p.number("--repeat", "N", "a whole number", "runs of every figure (default 1)", &repeat, animz::cli::Positive);
   p.text("--only", "LIST", "decode,forward,forward60,seek,random,joint,kept: only these figures", &g_only);
+  std::string write = "all";
+  p.text("--write", "all|stored", "which sub-tracks a pose writes (PoseWrite; default all)", &write);
+  uint32_t keep_frames = 0;
+  p.number("--frames", "N", "a whole number", "keep only each clip's first N frames (1: nothing animated)",
+           &keep_frames, animz::cli::Positive);
   if (auto code = p.parse(argc, argv)) return *code;
+  if (write != "all" && write != "stored") {
+    std::fprintf(stderr, "animz_bench_runtime: --write takes all or stored, not '%s'\n", write.c_str());
+    return 2;
+  }
+  g_write = write == "stored" ? PoseWrite::Stored : PoseWrite::All;
   print_machine("animz_bench_runtime");
   std::printf("best isa: %s; %.0f ms per figure, %d repeat(s); %u random times per pass\n", isa_name(best_isa()),
               args.budget_ms, repeat, seeks);
   const auto refs = read_references(args.shared_dir + "/reference");
   const std::vector<std::string> paths = args.paths.empty() ? default_clip_paths(args.shared_dir) : args.paths;
-  const std::vector<BenchClip> sources = load_clips(paths, refs, args.filter, args.gltf_rate);
+  std::vector<BenchClip> sources = load_clips(paths, refs, args.filter, args.gltf_rate);
+  if (keep_frames > 0)
+    for (BenchClip& c : sources) {
+      if (c.clip.frame_count <= keep_frames) continue;
+      c.clip.frame_count = keep_frames;
+      c.clip.samples.resize(size_t(keep_frames) * c.clip.joint_count());
+      c.label += "@" + std::to_string(keep_frames) + "f";
+      c.ref = nullptr;  // ACL's figures are for the whole clip
+    }
+  std::printf("poses write %s sub-tracks%s\n", g_write == PoseWrite::Stored ? "only the stored" : "every",
+              keep_frames ? (", clips cut to their first " + std::to_string(keep_frames) + " frames").c_str() : "");
 
   std::vector<Prepared> clips;
   clips.reserve(sources.size());

@@ -21,6 +21,7 @@
 #include <set>
 
 #include "codec_test_util.h"
+#include "fuzz/reseal.h"
 
 // ---- Counting allocator: every global allocation of this process goes through here. ----
 namespace {
@@ -658,6 +659,162 @@ TEST_CASE("a clip with no animated sub-track decodes and plays its constant pose
   CHECK(measure(still, d).bound_held);
 }
 
+namespace {
+
+// A pose whose every float is a value no sampler writes: what PoseWrite::Stored must leave alone.
+constexpr float kUntouched = -12345.5f;
+std::vector<Transform> untouched_pose(uint32_t joints) {
+  Transform t;
+  t.rotation = {kUntouched, kUntouched, kUntouched, kUntouched};
+  t.translation = t.scale = {kUntouched, kUntouched, kUntouched};
+  return std::vector<Transform>(joints, t);
+}
+
+// The bytes of sub-track s of a transform.
+std::span<const std::byte> sub_track_bytes(const Transform& t, uint32_t s) {
+  if (s == format::kRotation) return std::as_bytes(std::span(&t.rotation.x, 4));
+  return std::as_bytes(std::span(s == format::kTranslation ? &t.translation.x : &t.scale.x, 3));
+}
+
+// Whether `stored` (PoseWrite::Stored over an untouched pose) holds exactly `all`'s stored sub-tracks and leaves
+// the default ones untouched.
+bool stored_matches(const ClipView& v, std::span<const Transform> all, std::span<const Transform> stored,
+                    uint32_t first_joint = 0, uint32_t joints = ~0u) {
+  const Transform u = untouched_pose(1)[0];
+  for (uint32_t j = first_joint; j < v.joint_count() && j - first_joint < joints; ++j)
+    for (uint32_t s = 0; s < 3; ++s) {
+      const auto got = sub_track_bytes(stored[j - first_joint], s);
+      const auto want = v.kind(j, s) == format::kDefault ? sub_track_bytes(u, s) : sub_track_bytes(all[j - first_joint], s);
+      if (std::memcmp(got.data(), want.data(), got.size()) != 0) return false;
+    }
+  return true;
+}
+
+// A copy of a still clip's file whose block index gives block b a wrong checksum, the metadata checksum resealed.
+// A still clip's blocks are empty, so their checksums are equal and stored side by side in the index: found as
+// block_count() equal words. False when they are not found.
+bool corrupt_block_checksum(std::span<const std::byte> bytes, const ClipView& v, uint32_t b,
+                            std::vector<std::byte>& out) {
+  const uint32_t c = v.block_range(0).checksum, count = v.block_count();
+  std::vector<uint32_t> run(count, c);
+  for (size_t at = 0; at + 4 * count <= v.metadata_size(); ++at)
+    if (std::memcmp(bytes.data() + at, run.data(), 4 * count) == 0) {
+      std::vector<std::byte> damaged(bytes.begin(), bytes.end());
+      damaged[at + 4 * b] ^= std::byte{0x10};
+      return fuzz::reseal(damaged, out);
+    }
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("PoseWrite::Stored writes exactly the sub-tracks the clip stores, bit for bit as PoseWrite::All") {
+  Clip clip = short_clip(40);
+  // Joint 1's rotation held at its first frame, so the clip has constant sub-tracks besides animated and default.
+  for (uint32_t f = 1; f < clip.frame_count; ++f) clip.at(f, 1).rotation = clip.at(0, 1).rotation;
+  Decoded d;
+  compress_into(d, clip);
+  const ClipView& v = d.view;
+  uint32_t kinds[3] = {};
+  for (uint32_t j = 0; j < v.joint_count(); ++j)
+    for (uint32_t s = 0; s < 3; ++s) ++kinds[v.kind(j, s)];
+  REQUIRE(kinds[format::kDefault] > 0);
+  REQUIRE(kinds[format::kConstant] > 0);
+  REQUIRE(kinds[format::kAnimated] > 0);
+  ClipSampler stored;
+  REQUIRE(stored.init(v, {}, {}, PoseWrite::Stored) == Status::Ok);
+  CHECK(stored.sampler().pose_write() == PoseWrite::Stored);
+  const uint32_t n = v.joint_count();
+  std::vector<Transform> all(n), pose = untouched_pose(n);
+  const double rate = v.sample_rate();
+  for (double f : {0.0, 3.5, 15.5, 16.0, 31.25, 39.0, 45.0})
+    for (Looping l : {Looping::Clamp, Looping::Wrap}) {
+      CAPTURE(f);
+      REQUIRE(d.sampler.sample(f / rate, l, Rounding::None, all) == Status::Ok);
+      pose = untouched_pose(n);
+      REQUIRE(stored.sample(f / rate, l, Rounding::None, pose) == Status::Ok);
+      CHECK(stored_matches(v, all, pose));
+      pose = untouched_pose(n);
+      REQUIRE(stored.seek(f / rate, l, Rounding::None, pose) == Status::Ok);
+      CHECK(stored_matches(v, all, pose));
+      for (uint32_t j : {0u, 1u, n - 1}) {
+        Transform one = untouched_pose(1)[0];
+        REQUIRE(stored.sample_joint(f / rate, l, j, one) == Status::Ok);
+        CHECK(stored_matches(v, std::span(&all[j], 1), std::span(&one, 1), j, 1));
+        one = untouched_pose(1)[0];
+        REQUIRE(stored.seek_joint(f / rate, l, j, one) == Status::Ok);
+        CHECK(stored_matches(v, std::span(&all[j], 1), std::span(&one, 1), j, 1));
+      }
+    }
+  // Without a skeleton section and with no rest pose given, PoseWrite::All cannot build the default sub-tracks;
+  // Stored does not need them.
+  CompressSettings bare;
+  bare.embed_skeleton = false;
+  std::vector<std::byte> bytes = compress(clip, bare);
+  ClipView nv;
+  REQUIRE(ClipView::open(bytes, nv) == Status::Ok);
+  ClipSampler needs_rest, engine_keeps_it;
+  CHECK(needs_rest.init(nv) == Status::NoRestPose);
+  REQUIRE(engine_keeps_it.init(nv, {}, {}, PoseWrite::Stored) == Status::Ok);
+  pose = untouched_pose(n);
+  REQUIRE(engine_keeps_it.sample(3.5 / rate, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  REQUIRE(d.sampler.sample(3.5 / rate, Looping::Clamp, Rounding::None, all) == Status::Ok);
+  CHECK(stored_matches(nv, all, pose));
+}
+
+TEST_CASE("a clip with nothing animated: every call writes its still pose without touching a block") {
+  Clip still = short_clip(40);  // 3 blocks
+  for (uint32_t f = 1; f < still.frame_count; ++f)
+    for (uint32_t j = 0; j < still.joint_count(); ++j) still.at(f, j) = still.at(0, j);
+  for (uint32_t j = 0; j < still.joint_count(); ++j) still.at(0, j).scale = still.skeleton.rest[j].scale;
+  Decoded d;
+  compress_into(d, still);
+  const ClipView& v = d.view;
+  REQUIRE(v.animated_count() == 0);
+  REQUIRE(v.block_count() == 3);
+  const uint32_t n = v.joint_count();
+  const std::span<const Transform> base = d.sampler.sampler().base_pose();
+  std::vector<Transform> pose(n);
+  CHECK(d.sampler.sampler().sample_still(pose) == Status::Ok);
+  CHECK(same_bits(pose, base));
+  CHECK(d.sampler.sampler().sample_still(std::span(pose).first(n - 1)) == Status::BadArgument);
+  Transform one;
+  CHECK(d.sampler.sampler().sample_still_joint(n, one) == Status::BadArgument);
+  ClipSampler stored;
+  REQUIRE(stored.init(v, {}, {}, PoseWrite::Stored) == Status::Ok);
+  for (double t : {0.0, 0.4, 1.0, -3.0, 1e9})
+    for (Looping l : {Looping::Clamp, Looping::Wrap}) {
+      REQUIRE(d.sampler.sample(t, l, Rounding::None, pose) == Status::Ok);
+      CHECK(same_bits(pose, base));
+      REQUIRE(d.sampler.seek(t, l, Rounding::None, pose) == Status::Ok);
+      CHECK(same_bits(pose, base));
+      REQUIRE(d.sampler.sample_joint(t, l, n - 1, one) == Status::Ok);
+      CHECK(same_bits(one, base[n - 1]));
+      std::vector<Transform> s = untouched_pose(n);
+      REQUIRE(stored.sample(t, l, Rounding::None, s) == Status::Ok);
+      CHECK(stored_matches(v, base, s));
+      s = untouched_pose(n);
+      REQUIRE(stored.seek(t, l, Rounding::None, s) == Status::Ok);
+      CHECK(stored_matches(v, base, s));
+    }
+  // A still clip's block whose checksum fails (the index says otherwise, metadata resealed) takes the usual path:
+  // the times in that block report the mismatch, the others play, as on any clip.
+  std::vector<std::byte> sealed;
+  REQUIRE(corrupt_block_checksum(d.bytes, v, 1, sealed));
+  ClipView damaged;
+  REQUIRE(ClipView::open(sealed, damaged) == Status::Ok);
+  ClipSampler checked, unchecked;
+  REQUIRE(checked.init(damaged) == Status::Ok);
+  REQUIRE(unchecked.init(damaged, {false, Isa::Auto}) == Status::Ok);
+  const double rate = v.sample_rate();
+  CHECK(checked.sample(20.0 / rate, Looping::Clamp, Rounding::None, pose) == Status::ChecksumMismatch);
+  CHECK(checked.seek(20.0 / rate, Looping::Clamp, Rounding::None, pose) == Status::ChecksumMismatch);
+  CHECK(checked.sample(2.0 / rate, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  CHECK(same_bits(pose, base));
+  CHECK(unchecked.sample(20.0 / rate, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  CHECK(same_bits(pose, base));
+}
+
 TEST_CASE("ClipSampler: a 1-frame clip holds its one pose at any time") {
   Decoded d;
   compress_into(d, short_clip(1));
@@ -765,6 +922,8 @@ TEST_CASE("no allocation in decode or sample after init") {
   DecoderOptions keep;
   keep.keep_headers = true;
   REQUIRE(kept.init(v, keep) == Status::Ok);
+  ClipSampler stored;  // PoseWrite::Stored: the constants' runs are built at init
+  REQUIRE(stored.init(v, {}, {}, PoseWrite::Stored) == Status::Ok);
   BlockBuffer a, b;
   a.reserve(v);
   b.reserve(v);
@@ -802,6 +961,9 @@ TEST_CASE("no allocation in decode or sample after init") {
           sink += pose[n / 2].rotation.x;
           failures += kept.seek(t, l, r, pose) != Status::Ok;
           sink += pose[n / 2].rotation.y;
+          failures += stored.sample(t, l, r, pose) != Status::Ok;
+          failures += stored.seek(t, l, r, pose) != Status::Ok;
+          sink += pose[n / 2].rotation.z;
         }
       for (uint32_t j = 0; j < n; ++j) {
         failures += d.sampler.sample_joint(t, Looping::Wrap, j, one) != Status::Ok;

@@ -1,12 +1,23 @@
+#include <animz/runtime/checksum.h>
 #include <animz/runtime/clip_sampler.h>
 
 namespace animz {
 
-Status ClipSampler::init(const ClipView& clip, const DecoderOptions& options, std::span<const Transform> rest_pose) {
+Status ClipSampler::init(const ClipView& clip, const DecoderOptions& options, std::span<const Transform> rest_pose,
+                         PoseWrite write) {
+  still_ = false;
   if (clip.size() < clip.file_size()) return Status::BadArgument;
   if (Status s = decoder_.init(clip, options); s != Status::Ok) return s;
-  if (Status s = sampler_.init(clip, rest_pose, options.isa); s != Status::Ok) return s;
+  if (Status s = sampler_.init(clip, rest_pose, options.isa, write); s != Status::Ok) return s;
   for (BlockBuffer& b : buffers_) b.reserve(clip);
+  // Nothing animated: blocks hold no samples, so the only way a pose could fail is a block's checksum. Checked
+  // here once (the writer's blocks are empty: no cost); if one fails, the calls take the usual path and report it
+  // for the times that need that block, as they would for any clip.
+  still_ = clip.animated_count() == 0;
+  for (uint32_t b = 0; still_ && options.verify_checksums && b < clip.block_count(); ++b) {
+    const std::span<const std::byte> bytes = clip.block_bytes(b);
+    still_ = checksum(bytes.data(), bytes.size()) == clip.block_range(b).checksum;
+  }
   return Status::Ok;
 }
 
@@ -40,6 +51,7 @@ Status ClipSampler::load(uint32_t frame_a, const BlockBuffer*& a, const BlockBuf
 }
 
 Status ClipSampler::sample(double t, Looping looping, Rounding rounding, std::span<Transform> out) {
+  if (still_) return sampler_.sample_still(out);
   const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping, rounding);
   const BlockBuffer *a = nullptr, *b = nullptr;
   if (Status s = load(p.frame_a, a, b, p.frame_b); s != Status::Ok) return s;
@@ -47,6 +59,7 @@ Status ClipSampler::sample(double t, Looping looping, Rounding rounding, std::sp
 }
 
 Status ClipSampler::sample_joint(double t, Looping looping, uint32_t joint, Transform& out) {
+  if (still_) return sampler_.sample_still_joint(joint, out);
   const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping);
   const BlockBuffer *a = nullptr, *b = nullptr;
   if (Status s = load(p.frame_a, a, b, p.frame_b); s != Status::Ok) return s;
@@ -54,6 +67,7 @@ Status ClipSampler::sample_joint(double t, Looping looping, uint32_t joint, Tran
 }
 
 Status ClipSampler::seek(double t, Looping looping, Rounding rounding, std::span<Transform> out) {
+  if (still_) return sampler_.sample_still(out);
   const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping, rounding);
   const uint32_t ba = clip().block_of(p.frame_a), bb = clip().block_of(p.frame_b);
   if (ba == bb && p.frame_b >= p.frame_a) return sampler_.sample_block(decoder_, ba, clip().block_bytes(ba), p, out);
@@ -68,6 +82,7 @@ Status ClipSampler::seek(double t, Looping looping, Rounding rounding, std::span
 }
 
 Status ClipSampler::seek_joint(double t, Looping looping, uint32_t joint, Transform& out) {
+  if (still_) return sampler_.sample_still_joint(joint, out);
   const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping);
   const uint32_t ba = clip().block_of(p.frame_a), bb = clip().block_of(p.frame_b);
   if (ba == bb && p.frame_b >= p.frame_a)

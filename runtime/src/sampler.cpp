@@ -42,15 +42,36 @@ SamplePoint locate(uint32_t frame_count, float sample_rate, double t, Looping lo
   return p;
 }
 
-Status Sampler::init(const ClipView& clip, std::span<const Transform> rest_pose, Isa isa) {
+Status Sampler::init(const ClipView& clip, std::span<const Transform> rest_pose, Isa isa, PoseWrite write) {
   if (Status s = resolve_isa(isa, isa_); s != Status::Ok) return s;
   const uint32_t n = clip.joint_count();
   if (!rest_pose.empty() && rest_pose.size() != n) return Status::BadArgument;
+  write_ = write;
   base_.assign(n, Transform{});
   bool needs_rest = false;
   for (uint32_t j = 0; j < n; ++j)
     for (uint32_t s = 0; s < 3; ++s) needs_rest |= clip.kind(j, s) == kDefault;
-  if (clip.additive())
+  constexpr uint32_t kSubOffset[3] = {offsetof(Transform, rotation), offsetof(Transform, translation),
+                                      offsetof(Transform, scale)};
+  constexpr uint32_t kSubSize[3] = {sizeof(Quat), sizeof(Vec3), sizeof(Vec3)};
+  static_assert(offsetof(Transform, translation) == sizeof(Quat) &&
+                    offsetof(Transform, scale) == sizeof(Quat) + sizeof(Vec3) &&
+                    sizeof(Transform) == sizeof(Quat) + 2 * sizeof(Vec3),
+                "a pose's sub-tracks lie back to back, so neighbouring ones copy as one piece");
+  runs_.clear();
+  joint_constants_.assign(write == PoseWrite::Stored ? n : 0, 0);
+  if (write == PoseWrite::Stored)
+    for (uint32_t j = 0; j < n; ++j)
+      for (uint32_t s = 0; s < 3; ++s) {
+        if (clip.kind(j, s) != kConstant) continue;
+        joint_constants_[j] |= uint8_t(1u << s);
+        const uint32_t at = uint32_t(j * sizeof(Transform) + kSubOffset[s]);
+        if (!runs_.empty() && runs_.back().offset + runs_.back().size == at)
+          runs_.back().size += kSubSize[s];
+        else
+          runs_.push_back({at, kSubSize[s]});
+      }
+  if (clip.additive() || write == PoseWrite::Stored)
     ;  // default sub-tracks of an additive clip are the identity, which base_ already holds
   else if (!rest_pose.empty())
     std::copy(rest_pose.begin(), rest_pose.end(), base_.begin());
@@ -67,8 +88,6 @@ Status Sampler::init(const ClipView& clip, std::span<const Transform> rest_pose,
   block_frames_ = clip.block_frames();
   offsets_.assign(l.lanes, 0);
   joint_lanes_.assign(size_t(n) * 3, lanes::kNoTrack);
-  constexpr uint32_t kSubOffset[3] = {offsetof(Transform, rotation), offsetof(Transform, translation),
-                                      offsetof(Transform, scale)};
   for (uint32_t lane = 0; lane < l.lanes; ++lane) {
     const inspect::AnimatedTrack& t = l.tracks[l.track_of_lane[lane]];
     offsets_[lane] = uint32_t(t.joint * sizeof(Transform) + kSubOffset[t.sub_track]);
@@ -82,9 +101,60 @@ bool Sampler::ready(const SamplePoint& p, const BlockBuffer& a, const BlockBuffe
          a.block_frames() == block_frames_ && b.block_frames() == block_frames_ && a.holds(p.frame_a) && b.holds(p.frame_b);
 }
 
+namespace {
+
+// Copies n bytes (12 <= n, a multiple of 4: one or more neighbouring sub-tracks) with fixed-size moves, two
+// overlapping ones for the tail: a run is too short for a memcpy call to pay.
+inline void copy_run(std::byte* to, const std::byte* from, uint32_t n) {
+  uint32_t i = 0;
+  for (; i + 16 <= n; i += 16) std::memcpy(to + i, from + i, 16);
+  if (i == n) return;
+  if (n >= 16) {
+    std::memcpy(to + n - 16, from + n - 16, 16);
+  } else {  // 12 bytes
+    std::memcpy(to, from, 8);
+    std::memcpy(to + n - 8, from + n - 8, 8);
+  }
+}
+
+}  // namespace
+
+void Sampler::write_base(std::span<Transform> out) const {
+  if (write_ == PoseWrite::All) {
+    std::memcpy(out.data(), base_.data(), base_.size() * sizeof(Transform));
+    return;
+  }
+  const auto* from = reinterpret_cast<const std::byte*>(base_.data());
+  auto* to = reinterpret_cast<std::byte*>(out.data());
+  for (const Run& r : runs_) copy_run(to + r.offset, from + r.offset, r.size);
+}
+
+void Sampler::write_base_joint(uint32_t joint, Transform& out) const {
+  if (write_ == PoseWrite::All) {
+    out = base_[joint];
+    return;
+  }
+  const uint8_t c = joint_constants_[joint];
+  if (c & (1u << kRotation)) out.rotation = base_[joint].rotation;
+  if (c & (1u << kTranslation)) out.translation = base_[joint].translation;
+  if (c & (1u << kScale)) out.scale = base_[joint].scale;
+}
+
+Status Sampler::sample_still(std::span<Transform> out) const {
+  if (lanes_ != 0 || out.size() != base_.size()) return Status::BadArgument;
+  write_base(out);
+  return Status::Ok;
+}
+
+Status Sampler::sample_still_joint(uint32_t joint, Transform& out) const {
+  if (lanes_ != 0 || joint >= base_.size()) return Status::BadArgument;
+  write_base_joint(joint, out);
+  return Status::Ok;
+}
+
 Status Sampler::sample(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b, std::span<Transform> out) const {
   if (out.size() != base_.size() || !ready(p, a, b)) return Status::BadArgument;
-  std::memcpy(out.data(), base_.data(), base_.size() * sizeof(Transform));
+  write_base(out);
   if (lanes_ == 0) return Status::Ok;
   const kernels::SampleArgs args{a.row(p.frame_a - a.first_frame()), b.row(p.frame_b - b.first_frame()), p.alpha,
                                  groups_, lanes_, rotations_, offsets_.data(),
@@ -123,7 +193,7 @@ Status Sampler::sample_block(Decoder& decoder, uint32_t b, std::span<const std::
   if (out.size() != base_.size()) return Status::BadArgument;
   uint32_t fa = 0, fb = 0;
   if (Status s = parse(decoder, b, bytes, p, fa, fb); s != Status::Ok) return s;
-  std::memcpy(out.data(), base_.data(), base_.size() * sizeof(Transform));
+  write_base(out);
   if (lanes_ == 0) return Status::Ok;
   const kernels::SampleArgs args{nullptr, nullptr, p.alpha, groups_, lanes_, rotations_, offsets_.data(),
                                  reinterpret_cast<std::byte*>(out.data())};
@@ -137,7 +207,7 @@ Status Sampler::sample_block_joint(Decoder& decoder, uint32_t b, std::span<const
   if (joint >= base_.size()) return Status::BadArgument;
   uint32_t fa = 0, fb = 0;
   if (Status s = parse(decoder, b, bytes, p, fa, fb); s != Status::Ok) return s;
-  out = base_[joint];
+  write_base_joint(joint, out);
   const kernels::BlockBytes bb{reinterpret_cast<const uint8_t*>(bytes.data()), uint32_t(bytes.size())};
   const kernels::LaneBlock blk = decoder.lane_block();
   for (uint32_t s = 0; s < 3; ++s) {
@@ -153,7 +223,7 @@ Status Sampler::sample_block_joint(Decoder& decoder, uint32_t b, std::span<const
 Status Sampler::sample_joint(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b, uint32_t joint,
                              Transform& out) const {
   if (joint >= base_.size() || !ready(p, a, b)) return Status::BadArgument;
-  out = base_[joint];
+  write_base_joint(joint, out);
   const float* ra = a.row(p.frame_a - a.first_frame());
   const float* rb = b.row(p.frame_b - b.first_frame());
   for (uint32_t s = 0; s < 3; ++s) {

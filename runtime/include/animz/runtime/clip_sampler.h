@@ -10,10 +10,15 @@ class ClipSampler {
  public:
   // The view must hold the whole file; the sampler keeps a copy of the view (Decoder::init), so only the
   // file's bytes must outlive it, and the sampler may be moved. Allocates two block buffers.
-  Status init(const ClipView& clip, const DecoderOptions& options = {}, std::span<const Transform> rest_pose = {});
+  // `write` says which sub-tracks every pose call writes (PoseWrite::Stored: only the ones the clip stores; the
+  // engine keeps its bind pose in the output for the rest).
+  Status init(const ClipView& clip, const DecoderOptions& options = {}, std::span<const Transform> rest_pose = {},
+              PoseWrite write = PoseWrite::All);
 
   // Playback: the pose at t, decoding whole blocks and keeping the last two, so playing forward or backward
   // decodes each block once. Cost: O(joints) per pose plus one block decode per ClipView::block_frames() frames.
+  // A clip with nothing animated costs only the base-pose copy (Sampler::sample_still), and nothing with
+  // PoseWrite::Stored when every sub-track is at the bind pose.
   Status sample(double t, Looping looping, Rounding rounding, std::span<Transform> out);
   Status sample_joint(double t, Looping looping, uint32_t joint, Transform& out);
 
@@ -35,6 +40,9 @@ class ClipSampler {
 
   Decoder decoder_;
   Sampler sampler_;
+  // A clip with nothing animated whose blocks (empty, as the writer makes them) all pass their checksums: every
+  // call writes the still pose straight away, as decoding its blocks could not fail or change it.
+  bool still_ = false;
   BlockBuffer buffers_[2];
   uint32_t victim_ = 0;
 };
