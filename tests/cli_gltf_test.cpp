@@ -260,3 +260,20 @@ TEST_CASE("decompress --into: three.js's GLTFLoader plays Walk with the runtime'
   }
   CHECK(compared >= 7 * 40);  // the Walk moves most of the knight's 51 joints
 }
+
+TEST_CASE("verify --timeline: the largest error at every frame and midpoint, whose maximum is max_error_mm") {
+  Scratch s("timeline");
+  require_file(knight());
+  REQUIRE(run_animz(s, {"compress", knight(), "--clip", "Walk", "-o", s / "walk.animz", "--quiet"}).code == 0);
+  const Run r = run_animz(s, {"verify", knight(), s / "walk.animz", "--json", "-", "--timeline"});
+  REQUIRE(r.code == 0);
+  const nlohmann::json f = nlohmann::json::parse(r.out)["files"][0];
+  const std::vector<double> steps = f["timeline"]["max_error_mm"].get<std::vector<double>>();
+  CHECK(steps.size() == 2 * f["frames"].get<size_t>() - 1);
+  CHECK(f["timeline"]["step_s"].get<double>() == doctest::Approx(0.5 / f["sample_rate_hz"].get<double>()));
+  CHECK(*std::max_element(steps.begin(), steps.end()) == doctest::Approx(f["max_error_mm"].get<double>()));
+  CHECK(*std::min_element(steps.begin(), steps.end()) >= 0.0);
+  // Without the flag the JSON stays small.
+  const Run plain = run_animz(s, {"verify", knight(), s / "walk.animz", "--json", "-"});
+  CHECK(!nlohmann::json::parse(plain.out)["files"][0].contains("timeline"));
+}

@@ -18,3 +18,14 @@ target_link_libraries(animz PRIVATE animz_cli_parser animz::compression animz::r
   nlohmann_json::nlohmann_json animz_warnings)
 # Exported as animz::animz, for animz_add_clips (cmake/animzClips.cmake).
 install(TARGETS animz EXPORT animzTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# animz-plot: the pictures of docs/cli.md from animz's JSON output (stb for the PNG and the labels); not installed.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(ANIMZ_PLOT_STB QUIET IMPORTED_TARGET stb)
+endif()
+if(ANIMZ_PLOT_STB_FOUND)
+  add_executable(animz-plot plot.cpp)
+  target_link_libraries(animz-plot PRIVATE animz_cli_parser nlohmann_json::nlohmann_json PkgConfig::ANIMZ_PLOT_STB
+    animz_warnings)
+endif()

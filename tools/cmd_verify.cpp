@@ -50,6 +50,7 @@ struct Options {
   std::vector<std::string> files;
   std::vector<std::string> clips;
   std::string json;
+  bool timeline = false;  // --timeline: the error at every time measured, in the JSON
   ErrorOptions error;
   ImportOptions import;
 };
@@ -194,9 +195,9 @@ void print_text(const Verdict& d, const std::string& source) {
   std::printf("  result         %s\n", r.bound_held ? "bound held" : "BOUND BROKEN");
 }
 
-nlohmann::ordered_json to_json(const Verdict& d) {
+nlohmann::ordered_json to_json(const Verdict& d, bool timeline) {
   const ErrorReport& r = d.report;
-  return {{"file", d.file},
+  nlohmann::ordered_json out = {{"file", d.file},
           {"clip", d.clip},
           {"joints", d.joints},
           {"frames", d.frames},
@@ -214,6 +215,13 @@ nlohmann::ordered_json to_json(const Verdict& d) {
           {"metric", metric_name(r.metric)},
           {"mesh_max_mm", r.has_mesh ? r.mesh_max * 1000.0 : 0.0},
           {"mesh_worst_vertex", r.mesh_worst_vertex}};
+  if (timeline) {
+    // Every frame and midpoint: step i is at i / (2 x rate) seconds from the clip's first frame.
+    nlohmann::ordered_json steps = nlohmann::ordered_json::array();
+    for (double e : r.step_max) steps.push_back(e * 1000.0);
+    out["timeline"] = {{"step_s", 0.5 / double(d.sample_rate)}, {"max_error_mm", std::move(steps)}};
+  }
+  return out;
 }
 
 }  // namespace
@@ -237,6 +245,7 @@ int cmd_verify(std::span<const std::string> args) {
   p.number("--bvh-unit", "M", "a length in metres", "metres per BVH unit (default: guessed from the height)",
            &o.import.bvh_unit, Positive);
   p.text("--json", "OUT", "write the results as JSON to OUT ('-': stdout, instead of the text)", &o.json);
+  p.flag("--timeline", "with --json: each file's largest joint error at every frame and midpoint", &o.timeline);
   if (auto code = p.parse(args)) return *code;
   try {
     o.error.load_mesh();
@@ -259,7 +268,7 @@ int cmd_verify(std::span<const std::string> args) {
         if (i > 1) std::printf("\n");
         print_text(d, o.files[0]);
       }
-      doc["files"].push_back(to_json(d));
+      doc["files"].push_back(to_json(d, o.timeline));
       broken = broken || !d.report.bound_held;
     } catch (const std::exception& e) {
       std::fflush(stdout);

@@ -47,6 +47,7 @@ ErrorReport measure_error(const Clip& raw, const Metric& metric, const PoseSourc
       std::copy_n(&raw.at(uint32_t(frame), 0), n, raw_pose.data());
     lossy(t, lossy_pose.data());
     metric.pose_error(raw.skeleton, raw_pose.data(), lossy_pose.data(), errors.data());
+    r.step_max.push_back(n ? *std::max_element(errors.begin(), errors.end()) : 0.0);
     for (uint32_t j = 0; j < n; ++j) {
       const double e = errors[j];
       all.push_back(e);

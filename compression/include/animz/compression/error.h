@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 namespace animz::offline {
 
@@ -30,6 +31,9 @@ struct ErrorReport {
   bool worst_at_midpoint = false;
   uint64_t joint_samples = 0;
   bool bound_held = true;      // every joint-sample at or below its threshold
+  // Metres: the largest joint error at each time measured, in order (every frame, and each midpoint between two
+  // when midpoints were measured: step i is at i / (2 * sample_rate) seconds then, else i / sample_rate).
+  std::vector<double> step_max;
   // With a mesh: the largest displacement of a skinned vertex (linear blend skinning, every frame and midpoint).
   bool has_mesh = false;
   double mesh_max = 0.0;       // metres
