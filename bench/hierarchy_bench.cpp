@@ -16,27 +16,22 @@
 #include <cstdlib>
 #include <string>
 
+#include "cli.h"
+
 using namespace animz;
 using namespace animz::offline;
 
 int main(int argc, char** argv) {
   std::string shape = "chain";
   uint32_t joints = 1000, frames = 2, threads = 1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--shape" && i + 1 < argc) shape = argv[++i];
-    else if (a == "--joints" && i + 1 < argc) joints = uint32_t(std::atol(argv[++i]));
-    else if (a == "--frames" && i + 1 < argc) frames = uint32_t(std::atol(argv[++i]));
-    else if (a == "--threads" && i + 1 < argc) threads = uint32_t(std::atol(argv[++i]));
-    else {
-      std::printf("usage: %s --shape chain|fan --joints N [--frames F] [--threads T]\n", argv[0]);
-      return a == "--help" ? 0 : 2;
-    }
-  }
-  if ((shape != "chain" && shape != "fan") || joints == 0 || frames == 0) {
-    std::fprintf(stderr, "bad arguments\n");
-    return 2;
-  }
+  animz::cli::Parser p("animz_bench_hierarchy", "--shape chain|fan --joints N [--frames F] [--threads T]",
+                       "Compresses one synthetic hierarchy and prints its time and peak resident size.");
+  p.choice("--shape", "chain|fan", "a chain (each joint the child of the last) or a fan (all children of joint 0)",
+           {"chain", "fan"}, &shape);
+  p.number("--joints", "N", "a whole number", "joints (default 1000)", &joints, animz::cli::Positive);
+  p.number("--frames", "F", "a whole number", "frames (default 2)", &frames, animz::cli::Positive);
+  p.number("--threads", "T", "a whole number", "compression threads (default 1)", &threads, animz::cli::Positive);
+  if (auto code = p.parse(argc, argv)) return *code;
   Clip clip;
   clip.name = shape + "_" + std::to_string(joints);
   clip.frame_count = frames;
