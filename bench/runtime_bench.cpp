@@ -45,6 +45,12 @@ void check(Status s, const std::string& what) {
   if (s != Status::Ok) fail(what, s);
 }
 
+// The same on the timed paths: the message is only built on failure (a string per call would be most of the
+// time of a short clip's pose).
+void check(Status s, const std::string& label, const char* what) {
+  if (s != Status::Ok) fail(label + ": " + what, s);
+}
+
 // A fixed-seed generator (splitmix64), so every run and every platform seeks to the same times.
 struct Rng {
   uint64_t state;
@@ -140,13 +146,13 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
     DecoderOptions opt;
     opt.isa = kIsas[k];
     Decoder dec;
-    check(dec.init(view, opt), label + ": decoder init");
+    check(dec.init(view, opt), label, "decoder init");
     BlockBuffer buf;
     buf.reserve(view);
     const uint32_t blocks = view.block_count();
     auto piece = [&](uint32_t c) {
       const uint32_t first = c * kBlocksPerPiece, end = std::min(blocks, first + kBlocksPerPiece);
-      for (uint32_t b = first; b < end; ++b) check(dec.decode_block(b, buf), label + ": decode_block");
+      for (uint32_t b = first; b < end; ++b) check(dec.decode_block(b, buf), label, "decode_block");
       g_sink = g_sink + buf.floats()[0];
       return end - first;
     };
@@ -154,7 +160,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
   }
 
   ClipSampler sampler;
-  check(sampler.init(view, {}, {}, g_write), label + ": sampler init");
+  check(sampler.init(view, {}, {}, g_write), label, "sampler init");
   std::vector<Transform> pose(view.joint_count());
   // Before commit 1e16d55, ClipSampler::load could evict the block holding frame_a while loading frame_b's, and
   // sample() failed with BadArgument. Such a failure is retried (the retry succeeds) and counted, so a
@@ -166,7 +172,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
       ++r.retried;
       s = sampler.sample(t, Looping::Clamp, Rounding::None, pose);
     }
-    check(s, label + ": sample");
+    check(s, label, "sample");
   };
   auto sample_joint = [&](double t, uint32_t joint, Transform& out) {
     ++r.calls;
@@ -175,7 +181,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
       ++r.retried;
       s = sampler.sample_joint(t, Looping::Clamp, joint, out);
     }
-    check(s, label + ": sample_joint");
+    check(s, label, "sample_joint");
   };
   const double rate = view.sample_rate();
   const uint32_t frames = view.frame_count();
@@ -235,7 +241,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
       uint32_t first, end;
       seek_range(c, first, end);
       for (uint32_t i = first; i < end; ++i)
-        check(sampler.seek(times[i], Looping::Clamp, Rounding::None, pose), label + ": seek");
+        check(sampler.seek(times[i], Looping::Clamp, Rounding::None, pose), label, "seek");
       g_sink = g_sink + pose[0].translation.x;
       return end - first;
     };
@@ -266,7 +272,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
       uint32_t first, end;
       seek_range(c, first, end);
       for (uint32_t i = first; i < end; ++i)
-        check(sampler.seek_joint(times[i], Looping::Clamp, joints[i], out), label + ": seek_joint");
+        check(sampler.seek_joint(times[i], Looping::Clamp, joints[i], out), label, "seek_joint");
       g_sink = g_sink + out.rotation.w;
       return end - first;
     };
@@ -277,10 +283,10 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
     ClipSampler kept;
     DecoderOptions keep;
     keep.keep_headers = true;
-    check(kept.init(view, keep, {}, g_write), label + ": sampler init (keep_headers)");
+    check(kept.init(view, keep, {}, g_write), label, "sampler init (keep_headers)");
     auto forward = [&](uint32_t c) {
       const uint32_t first = c * kPosesPerPiece, end = std::min(frames, first + kPosesPerPiece);
-      for (uint32_t f = first; f < end; ++f) check(kept.sample(double(f) / rate, Looping::Clamp, Rounding::None, pose), label + ": sample");
+      for (uint32_t f = first; f < end; ++f) check(kept.sample(double(f) / rate, Looping::Clamp, Rounding::None, pose), label, "sample");
       g_sink = g_sink + pose[c % pose.size()].rotation.x;
       return end - first;
     };
@@ -292,7 +298,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
     auto seeks = [&](uint32_t c) {
       uint32_t first, end;
       seek_range(c, first, end);
-      for (uint32_t i = first; i < end; ++i) check(kept.seek(times[i], Looping::Clamp, Rounding::None, pose), label + ": seek");
+      for (uint32_t i = first; i < end; ++i) check(kept.seek(times[i], Looping::Clamp, Rounding::None, pose), label, "seek");
       g_sink = g_sink + pose[0].translation.z;
       return end - first;
     };

@@ -82,6 +82,10 @@ TEST_CASE("fuzz regressions are rejected or decode cleanly") {
   run_all(std::string(ANIMZ_SOURCE_DIR) + "/tests/regressions", false);
 }
 
+TEST_CASE("fuzz_clip_view's corpus is rejected or decodes cleanly") {
+  run_all(std::string(ANIMZ_SOURCE_DIR) + "/tests/fuzz/corpus_clip_view", true);
+}
+
 TEST_CASE("fuzz seeds are rejected or decode cleanly") {
   run_all(std::string(ANIMZ_SOURCE_DIR) + "/tests/fuzz/corpus", true);
 }

@@ -122,8 +122,8 @@ inline const char* play(const ClipView& view, bool verify, std::span<const std::
   if (init != Status::Ok)
     return init == Status::BadArgument && view.size() < view.file_size() ? nullptr : "ClipSampler::init failed";
   std::vector<Transform> pose(joints), sought(joints);
-  const double d = view.duration(), step = 1.0 / double(view.sample_rate());
-  double times[] = {0.0, 0.5 * step, 0.3 * step, 15.5 * step, 16.5 * step, d * 0.5, d - 0.5 * step, d,
+  const double d = view.duration(), step = 1.0 / double(view.sample_rate()), edge = view.block_frames();
+  double times[] = {0.0, 0.5 * step, 0.3 * step, (edge - 0.5) * step, (edge + 0.5) * step, d * 0.5, d - 0.5 * step, d,
                     d + 0.5 * step, d + 1.0, -1.0, -0.25 * step, 1e300, -1e300,
                     std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(), 0.0};
   if (bytes.size() >= 8) std::memcpy(&times[std::size(times) - 1], bytes.data() + bytes.size() - 8, 8);  // any double
