@@ -675,3 +675,58 @@ TEST_CASE("--additive-base: the knight's Attack over Idle's first frame; bad bas
     CHECK_FALSE(fs::exists(s / "bad.animz"));
   }
 }
+
+TEST_CASE("the metric record: info names the metric and its figures, compress and verify report both figures") {
+  animz::test::require_file(animz::test::kKnight);
+  Scratch s("metric_record");
+  Run r = run_animz(s, {"compress", animz::test::kKnight, "--clip", "Walk", "-o", s / "k.animz", "--json", s / "k.json"});
+  INFO("animz stdout:\n" << r.out << "\nstderr:\n" << r.err);
+  REQUIRE(r.code == 0);
+  const auto c = nlohmann::json::parse(read_text(s / "k.json"))["clips"][0];
+  CHECK(c["metric"] == "mesh");
+  const double mesh_mm = c["mesh_max_mm"].get<double>(), joint_mm = c["joint_metric_max_mm"].get<double>();
+  const uint32_t vertex = c["mesh_worst_vertex"].get<uint32_t>();
+  CHECK(mesh_mm > 0.0);
+  CHECK(mesh_mm <= 0.1);
+  CHECK(joint_mm > 0.0);
+  CHECK(c["mesh_worst_joint"].get<std::string>() != "");
+
+  // info reads the record: the metric, the largest vertex displacement (f32) and that vertex.
+  r = run_animz(s, {"info", s / "k.animz", "--json", "-"});
+  REQUIRE(r.code == 0);
+  const auto m = nlohmann::json::parse(r.out)["files"][0]["metric"];
+  CHECK(m["kind"] == "mesh");
+  CHECK(m["recorded"] == true);
+  CHECK(std::fabs(m["mesh_max_mm"].get<double>() - mesh_mm) < 1e-6);
+  CHECK(m["vertex"].get<uint32_t>() == vertex);
+  CHECK(m["joint_name"] == c["mesh_worst_joint"]);
+  r = run_animz(s, {"info", s / "k.animz"});
+  CHECK(contains(r.out, "metric           mesh: largest vertex displacement"));
+  CHECK(contains(r.out, "at vertex " + std::to_string(vertex) + " (joint '" + c["mesh_worst_joint"].get<std::string>() + "')"));
+
+  // verify measures both figures again from the source: the same joint-metric error and vertex.
+  r = run_animz(s, {"verify", animz::test::kKnight, s / "k.animz", "--json", "-"});
+  REQUIRE(r.code == 0);
+  const auto v = nlohmann::json::parse(r.out)["files"][0];
+  CHECK(std::fabs(v["joint_metric_max_mm"].get<double>() - joint_mm) < 1e-9);
+  CHECK(v["joint_metric_worst_joint"] == c["joint_metric_worst_joint"]);
+  CHECK(std::fabs(v["mesh_max_mm"].get<double>() - mesh_mm) < 1e-9);
+  CHECK(v["mesh_worst_vertex"].get<uint32_t>() == vertex);
+
+  // Without the skeleton the record keeps the kind alone (3 bytes, not 13); with the joint metric there is none,
+  // and the file is the same bytes as one made before the record existed (no mesh: nothing changed).
+  REQUIRE(run_animz(s, {"compress", animz::test::kKnight, "--clip", "Walk", "-o", s / "lean.animz", "--no-skeleton",
+                        "--quiet"}).code == 0);
+  r = run_animz(s, {"info", s / "lean.animz"});
+  CHECK(contains(r.out, "metric           mesh (figures not recorded: no skeleton)"));
+  REQUIRE(run_animz(s, {"compress", animz::test::kKnight, "--clip", "Walk", "-o", s / "j.animz", "--metric", "joint",
+                        "--quiet"}).code == 0);
+  r = run_animz(s, {"info", s / "j.animz", "--json", "-"});
+  const auto jm = nlohmann::json::parse(r.out)["files"][0];
+  CHECK(jm["metric"]["kind"] == "joint");
+  CHECK(jm["metric"]["recorded"] == false);
+  CHECK(jm["sections"]["records"].get<uint32_t>() + 13 ==
+        nlohmann::json::parse(run_animz(s, {"info", s / "k.animz", "--json", "-"}).out)["files"][0]["sections"]["records"].get<uint32_t>());
+  r = run_animz(s, {"verify", animz::test::kKnight, s / "j.animz", "--metric", "joint"});
+  CHECK(contains(r.out, "metric         joint"));
+}

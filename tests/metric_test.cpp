@@ -231,3 +231,42 @@ TEST_CASE("mesh metric: weights not summing to 1, unweighted vertices, a joint t
   bad.joints[0][0] = 9;
   CHECK(refused(bad, "joint 9"));
 }
+
+TEST_CASE("metric record: written for the vertex metric with its figures, kind alone without a skeleton, none for joint") {
+  const Clip clip = hierarchy_clip(12, 40, true);
+  CompressSettings settings;
+  settings.threads = 1;
+  const std::vector<std::byte> joint = compress(clip, settings);
+  ClipView view;
+  REQUIRE(ClipView::open(joint, view) == Status::Ok);
+  CHECK_FALSE(read_metric_record(view).has_value());
+
+  settings.metric = MetricKind::Vertex;
+  CompressStats stats;
+  const std::vector<std::byte> vertex = compress(clip, settings, &stats);
+  REQUIRE(ClipView::open(vertex, view) == Status::Ok);
+  const std::optional<MetricRecord> m = read_metric_record(view);
+  REQUIRE(m.has_value());
+  CHECK(m->kind == MetricKind::Vertex);
+  CHECK(m->has_figures);
+  CHECK(m->max_error == float(stats.max_error));
+  CHECK(m->joint == stats.max_error_joint);
+  CHECK(stats.max_error > 0.0);
+  // Unit rest scales: the vertex metric's shells are the joint metric's, so both figures agree.
+  CHECK(stats.joint_metric_error == doctest::Approx(stats.max_error).epsilon(1e-12));
+
+  settings.embed_skeleton = false;
+  const std::vector<std::byte> lean = compress(clip, settings);
+  REQUIRE(ClipView::open(lean, view) == Status::Ok);
+  const std::optional<MetricRecord> k = read_metric_record(view);
+  REQUIRE(k.has_value());
+  CHECK(k->kind == MetricKind::Vertex);
+  CHECK_FALSE(k->has_figures);
+  // The record costs 3 bytes (tag, length, code) without the figures, 9 with them.
+  ClipView with;
+  REQUIRE(ClipView::open(vertex, with) == Status::Ok);
+  ClipView plain;
+  REQUIRE(ClipView::open(joint, plain) == Status::Ok);
+  CHECK(with.section_sizes().records == plain.section_sizes().records + 9);
+  CHECK(view.section_sizes().records == plain.section_sizes().records + 3);
+}

@@ -117,6 +117,12 @@ struct Result {
   std::string error;
   uint64_t raw = 0, bytes = 0, skeleton_bytes = 0;
   double max_error_m = 0.0, seconds = 0.0;
+  // Both figures (issue 10): ACL's joint metric and, with a mesh, the largest skinned vertex displacement.
+  MetricKind metric = MetricKind::Joint;
+  bool has_mesh = false;
+  double joint_metric_m = 0.0, mesh_m = 0.0;
+  std::string joint_metric_joint, mesh_joint;
+  uint32_t mesh_vertex = 0;
 };
 
 std::string csv_field(const std::string& s) {
@@ -293,6 +299,15 @@ std::vector<Result> run(const Options& o, Plan& plan, TaskPool& pool, Progress& 
       ClipView view;
       if (ClipView::open(bytes, view) == Status::Ok) r.skeleton_bytes = inspect::section_sizes(view).skeleton;
       r.max_error_m = stats.max_error;
+      r.metric = stats.metric;
+      r.joint_metric_m = stats.joint_metric_error;
+      r.joint_metric_joint = clip.skeleton.names[stats.joint_metric_joint];
+      r.has_mesh = mesh.has_value();
+      if (r.has_mesh) {
+        r.mesh_m = stats.mesh_max_error;
+        r.mesh_vertex = stats.mesh_worst_vertex;
+        r.mesh_joint = clip.skeleton.names[stats.mesh_worst_joint];
+      }
       r.seconds = stats.seconds;
       r.ok = true;
       if (o.verbose) {
@@ -385,26 +400,32 @@ int cmd_compress(std::span<const std::string> args) {
 
   // Report: table and summary on stdout (unless stdout carries the clip, the CSV or the JSON), CSV, JSON.
   uint64_t raw = 0, bytes = 0;
-  double worst = 0.0;
-  size_t written = 0;
+  double worst = 0.0, worst_joint_metric = 0.0, worst_mesh = 0.0;
+  size_t written = 0, with_mesh = 0;
   for (const Result& r : results)
     if (r.ok) {
       raw += r.raw;
       bytes += r.bytes;
       worst = std::max(worst, r.max_error_m);
+      worst_joint_metric = std::max(worst_joint_metric, r.joint_metric_m);
+      worst_mesh = std::max(worst_mesh, r.mesh_m);
+      with_mesh += r.has_mesh;
       ++written;
     }
   const double mb_s = wall > 0 ? double(raw) / 1e6 / wall : 0.0, clips_s = wall > 0 ? double(written) / wall : 0.0;
   const bool stdout_taken = o.out == "-" || o.csv == "-" || o.json == "-";
   if (!o.quiet && !stdout_taken && written > 0) {
-    Table t({"<clip", "joints", "frames", "raw bytes", "bytes", "ratio", "max error (mm)", "time (s)", "<output"});
+    Table t({"<clip", "joints", "frames", "raw bytes", "bytes", "ratio", "<metric", "max error (mm)", "joint (mm)",
+             "<at joint", "mesh (mm)", "at vertex", "time (s)", "<output"});
     for (size_t j = 0; j < jobs.size(); ++j) {
       const Result& r = results[j];
       if (!r.ok) continue;
       const Clip& c = pl.imports[jobs[j].file].clips[jobs[j].clip];
       t.add({label(pl.files[jobs[j].file], c.name), std::to_string(c.joint_count()), std::to_string(c.frame_count),
              std::to_string(r.raw), std::to_string(r.bytes), fixed(double(r.raw) / double(r.bytes), 2),
-             fixed(r.max_error_m * 1000.0, 4), fixed(r.seconds, 3), jobs[j].output});
+             metric_name(r.metric), fixed(r.max_error_m * 1000.0, 4), fixed(r.joint_metric_m * 1000.0, 4),
+             r.joint_metric_joint, r.has_mesh ? fixed(r.mesh_m * 1000.0, 4) : "-",
+             r.has_mesh ? std::to_string(r.mesh_vertex) + " " + r.mesh_joint : "-", fixed(r.seconds, 3), jobs[j].output});
     }
     t.print(std::cout);
   }
@@ -417,12 +438,17 @@ int cmd_compress(std::span<const std::string> args) {
                   bytes ? double(raw) / double(bytes) : 0.0, worst * 1000.0, wall, pool.threads(), mb_s, clips_s,
                   failures ? (", " + std::to_string(failures) + " failed").c_str() : "");
     (stdout_taken ? std::cerr : std::cout) << line << "\n";
+    if (with_mesh)
+      (stdout_taken ? std::cerr : std::cout) << "largest joint-metric error " << fixed(worst_joint_metric * 1000.0, 4)
+                                             << " mm; largest mesh-vertex displacement " << fixed(worst_mesh * 1000.0, 4)
+                                             << " mm (" << with_mesh << " clip(s) with a mesh)\n";
   }
 
   try {
     if (!o.csv.empty()) {
       std::ostringstream s;
-      s << "input,clip,output,joints,frames,sample_rate_hz,raw_bytes,bytes,skeleton_bytes,max_error_mm,compress_s\n";
+      s << "input,clip,output,joints,frames,sample_rate_hz,raw_bytes,bytes,skeleton_bytes,max_error_mm,compress_s,"
+           "metric,joint_metric_max_mm,joint_metric_worst_joint,mesh_max_mm,mesh_worst_vertex,mesh_worst_joint\n";
       for (size_t j = 0; j < jobs.size(); ++j) {
         const Result& r = results[j];
         if (!r.ok) continue;
@@ -432,8 +458,17 @@ int cmd_compress(std::span<const std::string> args) {
                       double(c.sample_rate), static_cast<unsigned long long>(r.raw),
                       static_cast<unsigned long long>(r.bytes), static_cast<unsigned long long>(r.skeleton_bytes),
                       r.max_error_m * 1000.0, r.seconds);
+        char figures[64];
+        std::snprintf(figures, sizeof figures, "%.6f", r.joint_metric_m * 1000.0);
         s << csv_field(pl.files[jobs[j].file]) << ',' << csv_field(c.name) << ',' << csv_field(jobs[j].output) << ','
-          << nums << "\n";
+          << nums << ',' << metric_name(r.metric) << ',' << figures << ',' << csv_field(r.joint_metric_joint) << ',';
+        if (r.has_mesh) {
+          std::snprintf(figures, sizeof figures, "%.6f,%u", r.mesh_m * 1000.0, r.mesh_vertex);
+          s << figures << ',' << csv_field(r.mesh_joint);
+        } else {
+          s << ",,";
+        }
+        s << "\n";
       }
       write_output(o.csv, s.str());
     }
@@ -462,6 +497,14 @@ int cmd_compress(std::span<const std::string> args) {
           e["ratio"] = double(r.raw) / double(r.bytes);
           e["max_error_mm"] = r.max_error_m * 1000.0;
           e["compress_s"] = r.seconds;
+          e["metric"] = metric_name(r.metric);
+          e["joint_metric_max_mm"] = r.joint_metric_m * 1000.0;
+          e["joint_metric_worst_joint"] = r.joint_metric_joint;
+          if (r.has_mesh) {
+            e["mesh_max_mm"] = r.mesh_m * 1000.0;
+            e["mesh_worst_vertex"] = r.mesh_vertex;
+            e["mesh_worst_joint"] = r.mesh_joint;
+          }
         }
         clips.push_back(std::move(e));
       }
@@ -469,6 +512,8 @@ int cmd_compress(std::span<const std::string> args) {
       doc["failures"] = pl.failures;
       doc["summary"] = {{"files", pl.files.size()}, {"clips", written},       {"failed", failures},
                         {"raw_bytes", raw},          {"bytes", bytes},         {"max_error_mm", worst * 1000.0},
+                        {"joint_metric_max_mm", worst_joint_metric * 1000.0},
+                        {"mesh_max_mm", with_mesh ? nlohmann::ordered_json(worst_mesh * 1000.0) : nlohmann::ordered_json()},
                         {"wall_s", wall},            {"threads", pool.threads()}, {"raw_mb_per_s", mb_s},
                         {"clips_per_s", clips_s}};
       write_output(o.json, doc.dump(2) + "\n");

@@ -1,5 +1,6 @@
 // animz info: what is inside an .animz file: the header, where the bytes go, which bit rates the blocks
 // chose, and how each joint's sub-tracks are stored. Reading every block also checks every block checksum.
+#include <animz/compression/compress.h>
 #include <animz/runtime/block_decoder.h>
 #include <animz/runtime/inspect.h>
 
@@ -83,6 +84,35 @@ const char* kind_name(uint8_t kind) {
   return kind == format::kDefault ? "default" : kind == format::kConstant ? "constant" : "animated";
 }
 
+// The metric record (FORMAT.md record 5): absent means the joint metric (or a writer before the record).
+std::string joint_label(const ClipView& v, uint32_t joint) {
+  if (joint >= v.joint_count()) return "joint " + std::to_string(joint) + " (not in the clip)";
+  return v.has_skeleton() ? "joint '" + std::string(v.joint_name(joint)) + "'" : "joint " + std::to_string(joint);
+}
+
+std::string metric_text(const ClipView& v) {
+  const std::optional<MetricRecord> m = read_metric_record(v);
+  if (!m) return "joint (no metric record: ACL's virtual vertices, the default without a mesh)";
+  std::string s = metric_name(m->kind);
+  if (!m->has_figures) return s + " (figures not recorded: no skeleton)";
+  if (m->kind == MetricKind::Mesh)
+    return s + ": largest vertex displacement " + fixed(double(m->max_error) * 1000.0, 4) + " mm at vertex " +
+           std::to_string(m->vertex) + " (" + joint_label(v, m->joint) + ")";
+  return s + ": largest error " + fixed(double(m->max_error) * 1000.0, 4) + " mm at " + joint_label(v, m->joint);
+}
+
+nlohmann::ordered_json metric_json(const ClipView& v) {
+  const std::optional<MetricRecord> m = read_metric_record(v);
+  nlohmann::ordered_json j{{"kind", m ? metric_name(m->kind) : "joint"}, {"recorded", m.has_value()}};
+  if (m && m->has_figures) {
+    j[m->kind == MetricKind::Mesh ? "mesh_max_mm" : "max_error_mm"] = double(m->max_error) * 1000.0;
+    if (m->kind == MetricKind::Mesh) j["vertex"] = m->vertex;
+    j["joint"] = m->joint;
+    if (v.has_skeleton() && m->joint < v.joint_count()) j["joint_name"] = std::string(v.joint_name(m->joint));
+  }
+  return j;
+}
+
 nlohmann::ordered_json to_json(const AnimzFile& file, const Info& info) {
   const ClipView& v = file.view;
   nlohmann::ordered_json j;
@@ -113,6 +143,7 @@ nlohmann::ordered_json to_json(const AnimzFile& file, const Info& info) {
   char hash[32];
   std::snprintf(hash, sizeof hash, "%016" PRIx64, v.skeleton_hash());
   j["skeleton_hash"] = hash;
+  j["metric"] = metric_json(v);
   j["bytes"] = v.file_size();
   const uint64_t raw = uint64_t(v.frame_count()) * v.joint_count() * 40u;
   j["raw_bytes"] = raw;
@@ -170,6 +201,7 @@ void print_text(const AnimzFile& file, const Info& info) {
               v.additive() ? "identity" : "rest pose",
               v.constant_count(), v.animated_count());
   std::printf("  skeleton hash    %016" PRIx64 "\n", v.skeleton_hash());
+  std::printf("  metric           %s\n", metric_text(v).c_str());
   const double raw = double(v.frame_count()) * v.joint_count() * 40.0;
   std::printf("  size             %" PRIu64 " bytes; raw %.0f bytes (frames x joints x 40), ratio %.2f\n",
               v.file_size(), raw, raw / double(v.file_size()));

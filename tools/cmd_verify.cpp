@@ -63,6 +63,9 @@ struct Verdict {
   std::string bound;
   ErrorReport report;
   std::string worst_joint, where, mesh_joint;
+  // ACL's joint metric (the clip's shells), whatever metric the bound is measured with (issue 10's two figures).
+  double joint_metric = 0.0;
+  std::string joint_metric_joint;
   double seconds = 0.0;
 };
 
@@ -160,6 +163,9 @@ Verdict verify_one(const Options& o, SourceCache& sources, const std::string& pa
                              lossy, true, mesh);
   if (mesh) out.mesh_joint = raw.skeleton.names[out.report.mesh_worst_joint];
   const ErrorReport& r = out.report;
+  const ErrorReport joint_metric = r.metric == MetricKind::Joint ? r : measure_error(raw, lossy, true);
+  out.joint_metric = joint_metric.max;
+  out.joint_metric_joint = raw.skeleton.names[joint_metric.worst_joint];
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const double frame = r.worst_time * double(raw.sample_rate);
@@ -185,6 +191,8 @@ void print_text(const Verdict& d, const std::string& source) {
   std::printf("  max error      %.5f mm\n", r.max * 1000.0);
   std::printf("  worst          joint '%s', t = %.4f s, %s\n", d.worst_joint.c_str(), r.worst_time, d.where.c_str());
   std::printf("  metric         %s\n", metric_name(r.metric));
+  std::printf("  joint metric   %.5f mm at joint '%s' (ACL's virtual vertices)\n", d.joint_metric * 1000.0,
+              d.joint_metric_joint.c_str());
   if (r.has_mesh)
     std::printf("  mesh max       %.5f mm at vertex %u (joint '%s'), t = %.4f s\n", r.mesh_max * 1000.0,
                 r.mesh_worst_vertex, d.mesh_joint.c_str(), r.mesh_worst_time);
@@ -213,8 +221,11 @@ nlohmann::ordered_json to_json(const Verdict& d, bool timeline) {
           {"measure_s", d.seconds},
           {"bound_held", r.bound_held},
           {"metric", metric_name(r.metric)},
+          {"joint_metric_max_mm", d.joint_metric * 1000.0},
+          {"joint_metric_worst_joint", d.joint_metric_joint},
           {"mesh_max_mm", r.has_mesh ? r.mesh_max * 1000.0 : 0.0},
-          {"mesh_worst_vertex", r.mesh_worst_vertex}};
+          {"mesh_worst_vertex", r.mesh_worst_vertex},
+          {"mesh_worst_joint", d.mesh_joint}};
   if (timeline) {
     // Every frame and midpoint: step i is at i / (2 x rate) seconds from the clip's first frame.
     nlohmann::ordered_json steps = nlohmann::ordered_json::array();

@@ -61,8 +61,8 @@ void encode_track(const TrackPlan& sub, bool rotation, const BlockSamples& sampl
 std::vector<uint8_t> write_block(const Plan& plan, uint32_t frames, const std::vector<EncodedTrack>& tracks,
                                  const std::vector<BlockSamples>& samples);
 
-// The whole file: metadata, block index and blocks.
+// The whole file: metadata, block index and blocks. metric: the metric record to write (none when null).
 std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const CompressSettings& settings,
-                                  const std::vector<std::vector<uint8_t>>& blocks);
+                                  const std::vector<std::vector<uint8_t>>& blocks, const MetricRecord* metric);
 
 }  // namespace animz::offline::codec

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "codec.h"
 #include "metric_eval.h"
@@ -70,8 +71,10 @@ void check_additive_base(const Clip& clip, std::span<const Transform> base) {
 
 class Compressor {
  public:
-  Compressor(const Clip& clip, const CompressSettings& settings, const Metric& metric, const Hierarchy& hierarchy)
-      : clip_(clip), settings_(settings), metric_(metric), hierarchy_(hierarchy) {
+  // joint_metric: ACL's joint metric, for the report, when the bound is held on another (else null).
+  Compressor(const Clip& clip, const CompressSettings& settings, const Metric& metric, const Metric* joint_metric,
+             const Hierarchy& hierarchy)
+      : clip_(clip), settings_(settings), metric_(metric), joint_metric_(joint_metric), hierarchy_(hierarchy) {
     plan_.joints = clip.joint_count();
     plan_.frames = clip.frame_count;
     plan_.blocks = (clip.frame_count + kBlockFrames - 1) / kBlockFrames;
@@ -109,6 +112,12 @@ class Compressor {
     std::vector<std::byte> file;
     uint32_t rounds = 0;
     Worst worst;
+    // The metric record (FORMAT.md record 5) for every metric but the joint metric, so that files made with it
+    // stay the bytes they were before the record existed. Its figures need the final verification, and go only
+    // in files that embed the skeleton (a --no-skeleton file is the engine's lean form: 3 bytes, not 9 or 13).
+    MetricRecord record;
+    record.kind = metric_.kind();
+    const MetricRecord* with_record = record.kind == MetricKind::Joint ? nullptr : &record;
     for (;; ++rounds) {
       parallel_for(uint32_t(todo.size()), settings_, [&](uint32_t i) {
         const uint32_t b = todo[i];
@@ -116,9 +125,19 @@ class Compressor {
         blocks_[b] = write_block(plan_, std::min(kBlockFrames, plan_.frames - b * kBlockFrames), results_[b].tracks,
                                  results_[b].samples);
       });
-      file = write_file(plan_, clip_, settings_, blocks_);
+      file = write_file(plan_, clip_, settings_, blocks_, with_record);
       todo = verify(file, worst);
       if (todo.empty() || rounds >= 16) break;
+    }
+    uint32_t mesh_joint = 0;
+    if (settings_.mesh && worst.vertex < settings_.mesh->positions.size()) mesh_joint = settings_.mesh->main_joint(worst.vertex);
+    if (with_record && settings_.embed_skeleton) {
+      record.has_figures = true;
+      const bool mesh = record.kind == MetricKind::Mesh && settings_.mesh;
+      record.max_error = float(mesh ? worst.mesh : worst.error);
+      record.vertex = mesh ? worst.vertex : 0;
+      record.joint = mesh ? mesh_joint : worst.joint;
+      file = write_file(plan_, clip_, settings_, blocks_, &record);  // the same blocks, figures filled in
     }
     if (stats) {
       stats->repair_rounds = rounds;
@@ -127,8 +146,11 @@ class Compressor {
       stats->metric = metric_.kind();
       stats->metric_points = metric_.point_count();
       stats->search_points = metric_.search_point_count();
+      stats->joint_metric_error = joint_metric_ ? worst.joint_metric : worst.error;
+      stats->joint_metric_joint = joint_metric_ ? worst.joint_metric_joint : worst.joint;
       stats->mesh_max_error = worst.mesh;
       stats->mesh_worst_vertex = worst.vertex;
+      stats->mesh_worst_joint = mesh_joint;
       for (const TrackPlan& s : plan_.sub) {
         stats->default_tracks += s.kind == kDefault;
         stats->constant_tracks += s.kind == kConstant;
@@ -284,8 +306,8 @@ class Compressor {
   }
 
   struct Worst {
-    double error = 0.0, mesh = 0.0;
-    uint32_t joint = 0, vertex = 0;
+    double error = 0.0, mesh = 0.0, joint_metric = 0.0;
+    uint32_t joint = 0, vertex = 0, joint_metric_joint = 0;
   };
 
   // Decodes the file as the runtime will and measures every frame and midpoint over every point of the metric
@@ -322,6 +344,10 @@ class Compressor {
           const double e = std::sqrt(max_error_sq(ro[j], lo[j], metric_.points(j)));
           if (e > w.error) w.error = e, w.joint = j;
           if (e > metric_.threshold(j) * kSearchMargin) bad[b].push_back(j);
+          if (joint_metric_) {
+            const double a = std::sqrt(max_error_sq(ro[j], lo[j], joint_metric_->points(j)));
+            if (a > w.joint_metric) w.joint_metric = a, w.joint_metric_joint = j;
+          }
         }
         if (settings_.mesh) {
           uint32_t v = 0;
@@ -334,6 +360,7 @@ class Compressor {
     for (const Worst& w : block_worst) {  // in block order, so the first worst wins whatever the threads
       if (w.error > worst.error) worst.error = w.error, worst.joint = w.joint;
       if (w.mesh > worst.mesh) worst.mesh = w.mesh, worst.vertex = w.vertex;
+      if (w.joint_metric > worst.joint_metric) worst.joint_metric = w.joint_metric, worst.joint_metric_joint = w.joint_metric_joint;
     }
     std::vector<uint32_t> redo;
     for (uint32_t b = 0; b < plan_.blocks; ++b) {
@@ -361,6 +388,7 @@ class Compressor {
   const Clip& clip_;
   const CompressSettings& settings_;
   const Metric& metric_;
+  const Metric* joint_metric_;
   const Hierarchy& hierarchy_;
   std::vector<DTransform> raw_, lossy_;  // classification's object poses
   std::vector<uint32_t> ancestors_;
@@ -386,7 +414,9 @@ std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settin
   if (!settings.additive_base.empty()) check_additive_base(clip, settings.additive_base);
   const Metric metric(clip.skeleton, clip.joint_error, settings.metric, settings.mesh,
                       clip.name.empty() ? "mesh" : clip.name + ": mesh");
-  Compressor c(clip, settings, metric, hierarchy);
+  std::optional<Metric> joint_metric;
+  if (metric.kind() != MetricKind::Joint) joint_metric.emplace(clip.skeleton, clip.joint_error, MetricKind::Joint);
+  Compressor c(clip, settings, metric, joint_metric ? &*joint_metric : nullptr, hierarchy);
   std::vector<std::byte> out = c.run(stats);
   if (stats) stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

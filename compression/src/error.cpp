@@ -66,10 +66,7 @@ ErrorReport measure_error(const Clip& raw, const Metric& metric, const PoseSourc
         r.mesh_max = e;
         r.mesh_worst_vertex = v;
         r.mesh_worst_time = t;
-        if (v < mesh->joints.size()) {
-          const auto& w = mesh->weights[v];
-          r.mesh_worst_joint = mesh->joints[v][size_t(std::max_element(w.begin(), w.end()) - w.begin())];
-        }
+        if (v < mesh->positions.size()) r.mesh_worst_joint = mesh->main_joint(v);
       }
     }
   }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <optional>
 #include <string_view>
 
 #include "codec.h"
@@ -43,10 +44,23 @@ void put_record(ByteWriter& w, uint8_t tag, const void* data, size_t size) {
   w.out.insert(w.out.end(), static_cast<const std::byte*>(data), static_cast<const std::byte*>(data) + size);
 }
 
+// Record 5's body (FORMAT.md): u8 metric code, then with figures f32 largest error (metres) and, for the mesh
+// metric, u32 vertex and u16 joint, else u16 joint.
+std::vector<std::byte> metric_body(const MetricRecord& m) {
+  ByteWriter w;
+  w.put(uint8_t(m.kind));
+  if (m.has_figures) {
+    w.put(m.max_error);
+    if (m.kind == MetricKind::Mesh) w.put(m.vertex);
+    w.put(uint16_t(m.joint));
+  }
+  return std::move(w.out);
+}
+
 }  // namespace
 
 std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const CompressSettings& settings,
-                                  const std::vector<std::vector<uint8_t>>& blocks) {
+                                  const std::vector<std::vector<uint8_t>>& blocks, const MetricRecord* metric) {
   ByteWriter w;
   w.out.resize(v2::kHeaderSize);
 
@@ -61,6 +75,10 @@ std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const Comp
   text(v2::kSourceName, clip.source);
   if (clip.start_time != 0.0) put_record(w, v2::kStartTime, &clip.start_time, 8);
   put_record(w, v2::kSkeletonHash, &hash, 8);
+  if (metric) {
+    const std::vector<std::byte> body = metric_body(*metric);
+    put_record(w, v2::kMetric, body.data(), body.size());
+  }
   w.put(uint8_t(v2::kEnd));
 
   uint32_t const_rot = 0;
@@ -133,3 +151,47 @@ std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const Comp
 }
 
 }  // namespace animz::offline::codec
+
+namespace animz::offline {
+
+using namespace format;
+
+std::optional<MetricRecord> read_metric_record(const ClipView& view) {
+  if (view.version() < 2) return std::nullopt;
+  const std::byte* p = view.data();
+  const uint64_t end = view.metadata_size();
+  auto u8 = [&](uint64_t at) { return std::to_integer<uint8_t>(p[at]); };
+  // ClipView::open has checked the list: tags, lengths within the metadata, the end tag.
+  for (uint64_t at = v2::kHeaderSize; at < end && u8(at) != v2::kEnd;) {
+    const uint8_t tag = u8(at++);
+    uint64_t len = 0;
+    for (uint32_t shift = 0; at < end && shift < 35; shift += 7) {
+      const uint8_t b = u8(at++);
+      len |= uint64_t(b & 0x7f) << shift;
+      if (!(b & 0x80)) break;
+    }
+    if (tag != v2::kMetric) {
+      at += len;
+      continue;
+    }
+    if (len < 1 || len > end - at) return std::nullopt;
+    MetricRecord m;
+    const uint8_t code = u8(at);
+    if (code != uint8_t(MetricKind::Joint) && code != uint8_t(MetricKind::Vertex) && code != uint8_t(MetricKind::Mesh))
+      return std::nullopt;
+    m.kind = MetricKind(code);
+    const uint64_t figures = m.kind == MetricKind::Mesh ? 10 : 6;
+    if (len >= 1 + figures) {
+      m.has_figures = true;
+      uint16_t joint = 0;
+      std::memcpy(&m.max_error, p + at + 1, 4);
+      if (m.kind == MetricKind::Mesh) std::memcpy(&m.vertex, p + at + 5, 4);
+      std::memcpy(&joint, p + at + figures - 1, 2);
+      m.joint = joint;
+    }
+    return m;
+  }
+  return std::nullopt;
+}
+
+}  // namespace animz::offline

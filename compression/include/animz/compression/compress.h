@@ -4,9 +4,11 @@
 #include <animz/compression/clip.h>
 #include <animz/compression/mesh.h>
 #include <animz/compression/metric.h>
+#include <animz/runtime/clip_view.h>
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -51,11 +53,16 @@ struct CompressStats {
   double max_error = 0.0;      // metres, over every frame and midpoint, as the runtime decodes the file
   uint32_t max_error_joint = 0;
   MetricKind metric = MetricKind::Joint;  // the metric max_error was measured with
+  // ACL's joint metric (MetricKind::Joint, the clip's joint_error shells) over the same frames and midpoints,
+  // whatever metric held the bound (equal to max_error when that was Joint), and its joint.
+  double joint_metric_error = 0.0;  // metres
+  uint32_t joint_metric_joint = 0;
   size_t metric_points = 0, search_points = 0;  // the metric's points (all joints), and those the search measures
   // With a mesh: the largest skinned displacement of a vertex (linear blend skinning), over every frame and
   // midpoint as the runtime decodes the file, and that vertex.
   double mesh_max_error = 0.0;  // metres
   uint32_t mesh_worst_vertex = 0;
+  uint32_t mesh_worst_joint = 0;  // that vertex's most weighted joint
 };
 
 // Compression's cost per frame grows with the sum over joints of their depth (joints from it to its root, itself
@@ -72,5 +79,23 @@ inline constexpr uint64_t kMaxDepthSum = 4'000'000;
 // Error on invalid input (and a mesh that does not fit the skeleton). Cost: roughly O(frames x joints x depth x
 // points per joint), in parallel over 16-frame blocks; memory O(joints x (frames + 16 x threads) + mesh points).
 std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settings = {}, CompressStats* stats = nullptr);
+
+// What a file's metric record (version 2 record 5, docs/FORMAT.md) says: the metric compress held the bound on
+// and, when the file embeds its skeleton, its largest error as verified on the decoded file. compress writes it
+// for the vertex and mesh metrics; a file without one was made with the joint metric (or before the record).
+struct MetricRecord {
+  MetricKind kind = MetricKind::Joint;
+  bool has_figures = false;
+  // Vertex or joint metric: the largest error (metres) and its joint. Mesh: the largest skinned displacement of
+  // a mesh vertex (metres), that vertex and its most weighted joint.
+  float max_error = 0.0f;
+  uint32_t vertex = 0;
+  uint32_t joint = 0;
+};
+
+// Reads the metric record of an opened file: nullopt when it has none (version 1, the joint metric) or an
+// unknown metric code. Bytes after the known fields are ignored (room for a later writer). Safe for any view
+// ClipView::open accepted; cost O(records).
+std::optional<MetricRecord> read_metric_record(const ClipView& view);
 
 }  // namespace animz::offline

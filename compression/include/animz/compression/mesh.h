@@ -21,6 +21,14 @@ struct SkinnedMesh {
   std::vector<uint32_t> indices;                // triangles
   // Per skeleton joint, column-major 4x4: object space -> that joint's bind space. Identity for joints no skin uses.
   std::vector<std::array<float, 16>> inverse_bind;
+
+  // The joint with the largest weight on vertex v (the first of equal ones), for reports. v < positions.size().
+  uint32_t main_joint(size_t v) const {
+    size_t best = 0;
+    for (size_t i = 1; i < 4; ++i)
+      if (weights[v][i] > weights[v][best]) best = i;
+    return joints[v][best];
+  }
 };
 
 }  // namespace animz::offline

@@ -35,6 +35,7 @@ enum RecordTag : uint8_t {
   kSourceName = 2,    // UTF-8 file name the clip was made from, no terminator
   kStartTime = 3,     // f64: seconds, the clip's first frame on the source's timeline
   kSkeletonHash = 4,  // u64: skeleton_hash() of the skeleton the clip was made for
+  kMetric = 5,        // the error metric the writer held the bound on, and its figures (offline; FORMAT.md)
 };
 inline constexpr uint8_t kTagRequired = 0x80;
 }  // namespace v2
