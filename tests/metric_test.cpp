@@ -5,6 +5,7 @@
 #include <animz/compression/import.h>
 #include <animz/compression/metric.h>
 #include <animz/runtime/clip_sampler.h>
+#include <animz/runtime/inspect.h>
 #include <animz/runtime/matrix.h>
 
 #include <algorithm>
@@ -267,6 +268,6 @@ TEST_CASE("metric record: written for the vertex metric with its figures, kind a
   REQUIRE(ClipView::open(vertex, with) == Status::Ok);
   ClipView plain;
   REQUIRE(ClipView::open(joint, plain) == Status::Ok);
-  CHECK(with.section_sizes().records == plain.section_sizes().records + 9);
-  CHECK(view.section_sizes().records == plain.section_sizes().records + 3);
+  CHECK(inspect::section_sizes(with).records == inspect::section_sizes(plain).records + 9);
+  CHECK(inspect::section_sizes(view).records == inspect::section_sizes(plain).records + 3);
 }

@@ -239,10 +239,12 @@ TEST_CASE("viewer: the overlay is green at the default bound and red at a 5 cm b
   const auto red = frame_records(read_text("viewer_out/red/frames.json"));
   REQUIRE(green.size() == 1);
   REQUIRE(red.size() == 1);
-  CHECK(green[0].max_joint_error_mm > 0.0);
-  CHECK(green[0].max_joint_error_mm <= 0.1001);
-  CHECK(red[0].max_joint_error_mm > 5.0);   // a 5 cm bound lets errors well past 10x the 0.1 mm heat scale
-  CHECK(red[0].max_joint_error_mm <= 50.01);
+  // The knight has a skinned mesh, so the viewer compresses with the mesh metric: the bound holds on its
+  // vertices (the overlay), not on rig controls that skin nothing (their joint error is free).
+  CHECK(green[0].max_vertex_error_mm > 0.0);
+  CHECK(green[0].max_vertex_error_mm <= 0.1001);
+  CHECK(red[0].max_vertex_error_mm > 5.0);   // a 5 cm bound lets errors well past 10x the 0.1 mm heat scale
+  CHECK(red[0].max_vertex_error_mm <= 50.01);
 
   double r = 0, g = 0;
   hue_shares(load_png(frame_png("viewer_out/green", 8)), r, g);

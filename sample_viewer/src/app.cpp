@@ -44,8 +44,8 @@ void App::select_clip(size_t index) {
 void App::compress_current() {
   try {
     const float threshold = threshold_mm * 0.001f;
-    session.set_lossy(session.clip_index(), lossy_source(compress_bytes(session.clip(), threshold, &compress_stats), "",
-                                                         compressed_label(threshold)));
+    std::vector<std::byte> bytes = compress_bytes(session.clip(), threshold, session.skinned_mesh(), &compress_stats);
+    session.set_lossy(session.clip_index(), lossy_source(std::move(bytes), "", compressed_label(threshold)));
     compressed_here = true;
     status.clear();
   } catch (const std::exception& e) {

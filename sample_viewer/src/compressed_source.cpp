@@ -94,10 +94,12 @@ std::unique_ptr<PoseSource> open_compressed(const std::string& path, const Clip&
   return decode_source(read_animz_file(path), clip, std::filesystem::path(path).filename().string());
 }
 
-std::vector<std::byte> compress_bytes(const Clip& clip, float threshold, CompressStats* stats) {
+std::vector<std::byte> compress_bytes(const Clip& clip, float threshold, const SkinnedMesh* mesh, CompressStats* stats) {
   Clip tuned = clip;
   for (JointError& e : tuned.joint_error) e.threshold = threshold;
-  return compress(tuned, {}, stats);
+  CompressSettings settings;
+  settings.mesh = mesh;  // the mesh metric, as animz compress uses it on a skinned glTF
+  return compress(tuned, settings, stats);
 }
 
 std::string compressed_label(float threshold) { return "animz " + mm(threshold); }

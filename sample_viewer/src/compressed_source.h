@@ -22,8 +22,10 @@ std::unique_ptr<PoseSource> decode_source(std::vector<std::byte> bytes, const Cl
 // Reads path and decodes it for clip.
 std::unique_ptr<PoseSource> open_compressed(const std::string& path, const Clip& clip);
 
-// Compresses clip with every joint's threshold set to threshold (metres), keeping its shell distances.
-std::vector<std::byte> compress_bytes(const Clip& clip, float threshold, CompressStats* stats = nullptr);
+// Compresses clip with every joint's threshold set to threshold (metres), keeping its shell distances; with the
+// mesh metric on mesh when given (the file's own skinned mesh, in the clip's joint indices; not owned).
+std::vector<std::byte> compress_bytes(const Clip& clip, float threshold, const SkinnedMesh* mesh,
+                                      CompressStats* stats = nullptr);
 // "animz 0.1 mm": how the panel names a clip compressed in-process.
 std::string compressed_label(float threshold);
 

@@ -137,7 +137,18 @@ int run_headless(const Options& options) {
        << ",\n  \"streamed\": " << (lossy && lossy->stream_stats().streamed ? "true" : "false")
        << ",\n  \"stream_misses\": " << (lossy ? lossy->stream_stats().misses : 0)
        << ",\n  \"clip_max_error_mm\": "
-       << (strip.empty() ? "null" : json_number(*std::max_element(strip.begin(), strip.end()) * 1000.0))
+       << (strip.empty() ? "null" : json_number(*std::max_element(strip.begin(), strip.end()) * 1000.0));
+  // In-process compression (--compress): the metric and both of its verified figures, every frame and midpoint.
+  if (app->compressed_here) {
+    const CompressStats& s = app->compress_stats;
+    json << ",\n  \"compress_metric\": " << json_string(metric_name(s.metric))
+         << ",\n  \"compress_joint_metric_max_mm\": " << json_number(s.joint_metric_error * 1000.0)
+         << ",\n  \"compress_joint_metric_worst_joint\": " << json_string(clip.skeleton.names[s.joint_metric_joint]);
+    if (s.metric == MetricKind::Mesh)
+      json << ",\n  \"compress_mesh_max_mm\": " << json_number(s.mesh_max_error * 1000.0)
+           << ",\n  \"compress_mesh_worst_vertex\": " << s.mesh_worst_vertex;
+  }
+  json
        << ",\n  \"first_render_ms\": " << json_number(first_ms) << ",\n  \"mean_render_ms\": "
        << json_number(rendered > 1 ? total_ms / (rendered - 1) : first_ms) << ",\n  \"frames\": ["
        << frames_json.str() << "\n  ]\n}\n";

@@ -49,6 +49,10 @@ class Session {
   void select_clip(size_t index);
   const Clip& clip() const { return scene_.clips[clip_]; }
   const SkinnedMesh& mesh() const { return scene_.mesh(clip_); }
+  // The file's own skinned mesh for the clip, which the compressor's mesh metric bounds; null for a generated body.
+  const SkinnedMesh* skinned_mesh() const {
+    return scene_.mesh_generated[scene_.mesh_of_clip[clip_]] ? nullptr : &scene_.mesh(clip_);
+  }
   // Skinned points over the whole clip (clip_points) and their bounds, computed once per clip.
   const std::vector<glm::vec3>& points();
   const Bounds& bounds();
