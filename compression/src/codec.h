@@ -27,6 +27,7 @@ void rotation_clip_range(float lo, float hi, TrackPlan& sub, uint32_t component)
 
 struct Plan {
   uint32_t joints = 0, frames = 0, blocks = 0, flags = 0;
+  uint32_t block_frames = format::kBlockFrames;  // frames per block (the last may hold fewer)
   std::vector<TrackPlan> sub;          // joint * 3 + sub-track
   std::vector<uint32_t> animated;     // sub-track indices of the animated ones, in file order
 };
@@ -35,7 +36,7 @@ struct Plan {
 // dropped component is non-negative.
 struct BlockSamples {
   uint32_t dropped = 3;
-  float v[4][format::kBlockFrames] = {};
+  float v[4][format::kMaxBlockFrames] = {};
 };
 
 // One animated sub-track encoded at one rate: the 6-byte range record, the integer samples (3 per frame,
@@ -44,8 +45,8 @@ struct EncodedTrack {
   uint32_t rate = 0;
   uint8_t bits[3] = {};  // per stored component (see detail::component_bits)
   uint8_t record[format::kRangeRecordBytes] = {};
-  uint32_t q[3 * format::kBlockFrames] = {};
-  float decoded[4][format::kBlockFrames] = {};
+  uint32_t q[3 * format::kMaxBlockFrames] = {};
+  float decoded[4][format::kMaxBlockFrames] = {};
 };
 
 // Chooses the dropped component for a block (the one whose smallest magnitude over the block is largest) and

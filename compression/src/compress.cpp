@@ -77,7 +77,8 @@ class Compressor {
       : clip_(clip), settings_(settings), metric_(metric), joint_metric_(joint_metric), hierarchy_(hierarchy) {
     plan_.joints = clip.joint_count();
     plan_.frames = clip.frame_count;
-    plan_.blocks = (clip.frame_count + kBlockFrames - 1) / kBlockFrames;
+    plan_.block_frames = settings.block_frames;
+    plan_.blocks = (clip.frame_count + plan_.block_frames - 1) / plan_.block_frames;
     plan_.flags = (settings.rotation_format == RotationFormat::DropLargest ? kFlagDropLargest : 0u) |
                   (settings.page_aligned ? kFlagPageAligned : 0u);
     plan_.sub.resize(size_t(plan_.joints) * 3);
@@ -122,7 +123,7 @@ class Compressor {
       parallel_for(uint32_t(todo.size()), settings_, [&](uint32_t i) {
         const uint32_t b = todo[i];
         results_[b] = search_block(ctx_, b, floors_[b]);
-        blocks_[b] = write_block(plan_, std::min(kBlockFrames, plan_.frames - b * kBlockFrames), results_[b].tracks,
+        blocks_[b] = write_block(plan_, std::min(plan_.block_frames, plan_.frames - b * plan_.block_frames), results_[b].tracks,
                                  results_[b].samples);
       });
       file = write_file(plan_, clip_, settings_, blocks_, with_record);
@@ -268,12 +269,12 @@ class Compressor {
   // Clip ranges of the animated sub-tracks: over every block's samples, rotations flipped as their blocks
   // store them, counting only the components a block keeps.
   void clip_ranges() {
-    std::vector<Quat> q(kBlockFrames);
+    std::vector<Quat> q(plan_.block_frames);
     for (uint32_t sub : plan_.animated) {
       const uint32_t j = sub / 3, s = sub % 3;
       float lo[4] = {INFINITY, INFINITY, INFINITY, INFINITY}, hi[4] = {-INFINITY, -INFINITY, -INFINITY, -INFINITY};
       for (uint32_t b = 0; b < plan_.blocks; ++b) {
-        const uint32_t first = b * kBlockFrames, frames = std::min(kBlockFrames, plan_.frames - first);
+        const uint32_t first = b * plan_.block_frames, frames = std::min(plan_.block_frames, plan_.frames - first);
         BlockSamples bs;
         if (s == kRotation) {
           for (uint32_t f = 0; f < frames; ++f) q[f] = clip_.at(first + f, j).rotation;
@@ -327,7 +328,7 @@ class Compressor {
       const std::span<const Transform> base = settings_.additive_base;
       std::vector<DTransform> ro(n), lo(n);
       Worst& w = block_worst[b];
-      const uint32_t begin = 2 * b * kBlockFrames, end = std::min(steps, 2 * (b + 1) * kBlockFrames);
+      const uint32_t begin = 2 * b * plan_.block_frames, end = std::min(steps, 2 * (b + 1) * plan_.block_frames);
       for (uint32_t step = begin; step < end; ++step) {
         const double t = step * 0.5 / clip_.sample_rate;
         if (sampler.sample(t, Looping::Clamp, Rounding::None, lossy) != Status::Ok) throw Error(clip_.name + ": internal error: decode");
@@ -404,6 +405,8 @@ class Compressor {
 std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settings, CompressStats* stats) {
   const auto start = std::chrono::steady_clock::now();
   validate(clip, clip.name.empty() ? "clip" : clip.name);
+  if (settings.block_frames < 1 || settings.block_frames > kMaxBlockFrames)
+    throw Error(clip.name + ": frames per block must be 1 to " + std::to_string(kMaxBlockFrames));
   if (clip.joint_count() > kMaxJoints) throw Error(clip.name + ": more than 65535 joints");
   const Hierarchy hierarchy(clip.skeleton.parents);
   if (hierarchy.depth_sum > kMaxDepthSum)

@@ -14,8 +14,8 @@ class BlockSearch {
   BlockSearch(const SearchContext& ctx, uint32_t b)
       : ctx_(ctx), clip_(*ctx.clip), plan_(*ctx.plan), parents_(ctx.clip->skeleton.parents) {
     joints_ = plan_.joints;
-    first_ = b * kBlockFrames;
-    frames_ = std::min(kBlockFrames, plan_.frames - first_);
+    first_ = b * plan_.block_frames;
+    frames_ = std::min(plan_.block_frames, plan_.frames - first_);
     const size_t n = plan_.animated.size();
     result_.samples.resize(n);
     result_.tracks.resize(n);

@@ -140,7 +140,7 @@ std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const Comp
   const uint32_t flags = plan.flags | (settings.embed_skeleton ? kFlagSkeleton : 0u) | (clip.additive ? kFlagAdditive : 0u);
   w.set(v2::kFlagsOffset, uint16_t(flags));
   w.set(v2::kTrackTypeOffset, uint8_t(kTransforms));
-  w.set(v2::kBlockFramesOffset, uint8_t(kBlockFrames));
+  w.set(v2::kBlockFramesOffset, uint8_t(plan.block_frames));
   w.set(v2::kJointCountOffset, uint16_t(plan.joints));
   w.set(v2::kFrameCountOffset, plan.frames);
   w.set(v2::kSampleRateOffset, clip.sample_rate);

@@ -5,6 +5,7 @@
 #include <animz/compression/mesh.h>
 #include <animz/compression/metric.h>
 #include <animz/runtime/clip_view.h>
+#include <animz/runtime/format.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -30,6 +31,9 @@ struct CompressSettings {
   SearchOrder order = SearchOrder::RootToLeaf;
   bool page_aligned = false;   // every block on a 4 KiB page, for memory mapping and streaming
   bool embed_skeleton = true;  // joint names, parents and rest pose, so the file plays and inspects alone
+  // Frames per block, 1 to format::kMaxBlockFrames (32): longer blocks store fewer block headers and wider
+  // block ranges (docs/codec.md measures both).
+  uint32_t block_frames = format::kBlockFrames;
   uint32_t threads = 0;        // 0 = every core; the output is the same bytes whatever the count
   // Runs the compressor's loops on this pool instead (threads is then ignored): a batch shares one pool, so no
   // thread is started per clip. Not owned; must outlive the call.
