@@ -38,7 +38,10 @@ Result round_trip(const Clip& clip, const CompressSettings& settings = {}) {
   CHECK(d.view.joint_count() == clip.joint_count());
   CHECK(d.view.frame_count() == clip.frame_count);
   CHECK(d.view.sample_rate() == clip.sample_rate);
-  CHECK(d.view.block_count() == (clip.frame_count + 15) / 16);
+  const uint32_t length = d.view.block_frames();
+  CHECK(d.view.block_count() == (clip.frame_count + length - 1) / length);
+  if (settings.block_frames != 0) CHECK(length == settings.block_frames);
+  else if (clip.frame_count > 64) CHECK(length == 16);
   CHECK(d.view.file_size() == d.bytes.size());
   r.report = measure(clip, d);
   INFO("worst joint " << r.report.worst_joint << " ('" << clip.skeleton.names[r.report.worst_joint] << "') at "
@@ -274,6 +277,30 @@ TEST_CASE("a corrupted block byte fails the block's checksum") {
   CHECK(bad.empty());
 }
 
+TEST_CASE("block lengths: explicit ones hold the bound; the automatic one never loses to 16 on a short clip") {
+  const Clip& cmu = clip_of(kBvh0101);
+  const Clip c = frames(cmu, 300, 40);
+  for (uint32_t length : {1u, 8u, 16u, 24u, 32u}) {
+    CAPTURE(length);
+    CompressSettings s;
+    s.block_frames = length;
+    round_trip(c, s);
+  }
+  // 26 frames: 16 + 10 or one block of 26, whichever is smaller; 100 frames always 16.
+  for (uint32_t count : {20u, 26u, 40u, 100u}) {
+    CAPTURE(count);
+    const Clip shorter = frames(cmu, 300, count);
+    CompressSettings sixteen;
+    sixteen.block_frames = 16;
+    const Result a = round_trip(shorter), b = round_trip(shorter, sixteen);
+    CHECK(a.bytes <= b.bytes);
+    if (count == 100) CHECK(a.bytes == b.bytes);
+  }
+  CompressSettings bad;
+  bad.block_frames = 33;
+  CHECK_THROWS_AS(compress(c, bad), Error);
+}
+
 TEST_CASE("clips of 1, 2, 15, 16, 17, 31, 32 and 33 frames, and of 1 joint") {
   const Clip& cmu = clip_of(kBvh0101);
   for (uint32_t count : {1u, 2u, 15u, 16u, 17u, 31u, 32u, 33u}) {
@@ -340,6 +367,8 @@ TEST_CASE("page-aligned output: every block on a 4 KiB page, decoding identicall
   const Clip clip = frames(clip_of(kKnight, 0), 0, std::min(50u, clip_of(kKnight, 0).frame_count));
   CompressSettings packed_settings, aligned_settings;
   aligned_settings.page_aligned = true;
+  // The same block length for both (automatic lengths compare file sizes, which page padding changes).
+  packed_settings.block_frames = aligned_settings.block_frames = 16;
   const std::vector<std::byte> packed = compress(clip, packed_settings);
   const std::vector<std::byte> aligned = compress(clip, aligned_settings);
   ClipView pv, av;

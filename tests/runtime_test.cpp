@@ -146,8 +146,15 @@ struct Reference {
   std::vector<Transform> frame(uint32_t f) const { return pose({f, f, 0.0f}); }
 };
 
+// 16-frame blocks whatever the clip's length: the tests below lay out blocks by hand.
+CompressSettings sixteen() {
+  CompressSettings s;
+  s.block_frames = 16;
+  return s;
+}
+
 // Compresses a clip into d and opens it (with the clip's rest pose when the file leaves out the skeleton).
-void compress_into(Decoded& d, const Clip& clip, const CompressSettings& settings = {},
+void compress_into(Decoded& d, const Clip& clip, const CompressSettings& settings = sixteen(),
                    CompressStats* stats = nullptr) {
   d.bytes = compress(clip, settings, stats);
   open_decoded(d, {}, settings.embed_skeleton ? std::span<const Transform>{} : std::span<const Transform>(clip.skeleton.rest));
@@ -347,7 +354,7 @@ TEST_CASE("bit-exact decoding: a 7-byte block, a lane group of one track, and gr
   }
   // Without the skeleton section the last block ends the file unpadded: 7 bytes, too small for the 8-byte
   // loads of the fast paths, which must not read past it.
-  CompressSettings bare;
+  CompressSettings bare = sixteen();
   bare.embed_skeleton = false;
   {
     Decoded d;
@@ -1166,6 +1173,29 @@ TEST_CASE("version 2 metadata records: known ones read, unknown ones skipped unl
   compress_into(plain, clip);
   CHECK(plain.view.start_time() == 0.0);
   CHECK(open_bytes(with_record(plain.bytes, bad_time)) == Status::Corrupt);
+
+  // A clip named after its file names itself as a prefix of the source name (record 5): 2 + 1 bytes, not 2 + 5.
+  using format::v2::kNamePrefix;
+  clip.name = "01_01";
+  Decoded named;
+  compress_into(named, clip);
+  CHECK(named.view.clip_name() == "01_01");
+  CHECK(named.view.source_name() == "01_01.bvh");
+  CHECK(named.view.section_sizes().records == (2 + 9) + (2 + 1) + (2 + 8) + 1);
+  CHECK(open_bytes(with_record(named.bytes, {format::v2::kClipName, 1, 'x'})) == Status::Corrupt);  // both names
+  clip.name.clear();
+  Decoded unnamed;
+  compress_into(unnamed, clip);
+  CHECK(unnamed.view.clip_name().empty());
+  ClipView whole;
+  REQUIRE(ClipView::open(with_record(unnamed.bytes, {kNamePrefix, 1, 9}), whole) == Status::Ok);
+  CHECK(whole.clip_name() == "01_01.bvh");
+  CHECK(open_bytes(with_record(unnamed.bytes, {kNamePrefix, 1, 10})) == Status::Corrupt);     // past the source
+  CHECK(open_bytes(with_record(unnamed.bytes, {kNamePrefix, 2, 3, 0})) == Status::Corrupt);   // not its length
+  clip.source.clear();
+  Decoded anonymous;
+  compress_into(anonymous, clip);
+  CHECK(open_bytes(with_record(anonymous.bytes, {kNamePrefix, 1, 0})) == Status::Corrupt);    // no source
 }
 
 TEST_CASE("additive clips play default sub-tracks as the identity") {

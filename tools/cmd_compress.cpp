@@ -199,8 +199,8 @@ Parser make_parser(Options& o) {
          "store every clip as an additive clip relative to the pose of CLIP (the file's only clip if not named) at\n"
          "TIME seconds from its first frame (default 0); the error bound holds for that base with the clip applied",
          &o.additive_base);
-  p.number("--block-frames", "N", "a whole number", "frames per block, 1 to 32 (default 16)", &o.settings.block_frames,
-           Positive);
+  p.number("--block-frames", "N", "a whole number", "frames per block, 1 to 32 (default 0: 16, or fewer blocks for a short clip when smaller)",
+           &o.settings.block_frames, NonNegative);
   p.flag("--page-aligned", "start every block on a 4 KiB page (memory mapping, streaming)", &o.page_aligned);
   p.flag("--no-skeleton", "leave out joint names, parents and rest pose (the engine supplies them)", &o.no_skeleton);
   p.choice("--rotation-format", "largest|w", "drop the largest quaternion component (default) or W", {"largest", "w"},

@@ -27,6 +27,8 @@ namespace {
 constexpr double kSearchMargin = 0.99;
 // Share of each threshold that constant and rest-pose tracks may spend; the rest is for quantisation.
 constexpr double kClassifyBudget = 0.5;
+// Clips up to this many frames try block lengths other than 16 (block_lengths()).
+constexpr uint32_t kAutoBlockClipFrames = 64;
 
 Transform with_sub(Transform t, uint32_t s, const float* v) {
   if (s == kRotation) t.rotation = {v[0], v[1], v[2], v[3]};
@@ -73,11 +75,11 @@ class Compressor {
  public:
   // joint_metric: ACL's joint metric, for the report, when the bound is held on another (else null).
   Compressor(const Clip& clip, const CompressSettings& settings, const Metric& metric, const Metric* joint_metric,
-             const Hierarchy& hierarchy)
+             const Hierarchy& hierarchy, uint32_t block_frames)
       : clip_(clip), settings_(settings), metric_(metric), joint_metric_(joint_metric), hierarchy_(hierarchy) {
     plan_.joints = clip.joint_count();
     plan_.frames = clip.frame_count;
-    plan_.block_frames = settings.block_frames;
+    plan_.block_frames = block_frames;
     plan_.blocks = (clip.frame_count + plan_.block_frames - 1) / plan_.block_frames;
     plan_.flags = (settings.rotation_format == RotationFormat::DropLargest ? kFlagDropLargest : 0u) |
                   (settings.page_aligned ? kFlagPageAligned : 0u);
@@ -400,13 +402,29 @@ class Compressor {
   std::vector<std::vector<uint8_t>> floors_;
 };
 
+// The block lengths to try (the smallest file wins, the first on a tie). A clip of up to 64 frames also tries
+// each length that needs fewer blocks than 16 frames do, balanced (26 frames: one block of 26 instead of 16 + 10);
+// its short last block would otherwise pay a block header for a few frames. Longer clips keep 16.
+std::vector<uint32_t> block_lengths(uint32_t frames, uint32_t requested) {
+  if (requested != 0) return {requested};
+  std::vector<uint32_t> out{kBlockFrames};
+  if (frames > kAutoBlockClipFrames) return out;
+  const uint32_t blocks = (frames + kBlockFrames - 1) / kBlockFrames;
+  for (uint32_t b = blocks - 1; b >= 1; --b) {
+    const uint32_t length = (frames + b - 1) / b;
+    if (length > kMaxBlockFrames) break;
+    out.push_back(length);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settings, CompressStats* stats) {
   const auto start = std::chrono::steady_clock::now();
   validate(clip, clip.name.empty() ? "clip" : clip.name);
-  if (settings.block_frames < 1 || settings.block_frames > kMaxBlockFrames)
-    throw Error(clip.name + ": frames per block must be 1 to " + std::to_string(kMaxBlockFrames));
+  if (settings.block_frames > kMaxBlockFrames)
+    throw Error(clip.name + ": frames per block must be 0 (automatic) or 1 to " + std::to_string(kMaxBlockFrames));
   if (clip.joint_count() > kMaxJoints) throw Error(clip.name + ": more than 65535 joints");
   const Hierarchy hierarchy(clip.skeleton.parents);
   if (hierarchy.depth_sum > kMaxDepthSum)
@@ -419,8 +437,15 @@ std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settin
                       clip.name.empty() ? "mesh" : clip.name + ": mesh");
   std::optional<Metric> joint_metric;
   if (metric.kind() != MetricKind::Joint) joint_metric.emplace(clip.skeleton, clip.joint_error, MetricKind::Joint);
-  Compressor c(clip, settings, metric, joint_metric ? &*joint_metric : nullptr, hierarchy);
-  std::vector<std::byte> out = c.run(stats);
+  std::vector<std::byte> out;
+  for (uint32_t frames : block_lengths(clip.frame_count, settings.block_frames)) {
+    CompressStats s;
+    std::vector<std::byte> file = Compressor(clip, settings, metric, joint_metric ? &*joint_metric : nullptr, hierarchy,
+                                             frames).run(stats ? &s : nullptr);
+    if (!out.empty() && file.size() >= out.size()) continue;
+    out = std::move(file);
+    if (stats) *stats = s;
+  }
   if (stats) stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

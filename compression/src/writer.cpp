@@ -71,8 +71,16 @@ std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const Comp
   auto text = [&w](uint8_t tag, const std::string& s) {
     if (!s.empty()) put_record(w, tag, s.data(), std::min<size_t>(s.size(), 65535));
   };
-  text(v2::kClipName, clip.name);
+  // A clip named after its file (BVH, sjson: "walk" from "walk.bvh") names itself by a prefix of the source's name.
+  const size_t name_size = std::min<size_t>(clip.name.size(), 65535);
+  const bool prefix = name_size > 0 && clip.source.size() <= 65535 && clip.source.compare(0, name_size, clip.name, 0, name_size) == 0;
+  if (!prefix) text(v2::kClipName, clip.name);
   text(v2::kSourceName, clip.source);
+  if (prefix) {
+    ByteWriter n;
+    put_varint(n, uint32_t(name_size));
+    put_record(w, v2::kNamePrefix, n.out.data(), n.out.size());
+  }
   if (clip.start_time != 0.0) put_record(w, v2::kStartTime, &clip.start_time, 8);
   put_record(w, v2::kSkeletonHash, &hash, 8);
   if (metric) {

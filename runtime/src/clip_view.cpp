@@ -169,7 +169,7 @@ Status ClipView::open_v2(const std::byte* p, uint64_t size, ClipView& v) {
 
   // Metadata records: known ones once each and of their size, unknown ones skipped unless required.
   uint64_t at = kHeaderSize;
-  uint32_t seen = 0;
+  uint32_t seen = 0, name_prefix = 0;
   for (;;) {
     if (at >= v.metadata_size_) return Status::Corrupt;
     const uint8_t tag = load<uint8_t>(p + at++);
@@ -194,9 +194,20 @@ Status ClipView::open_v2(const std::byte* p, uint64_t size, ClipView& v) {
         if (len != 8) return Status::Corrupt;
         v.skeleton_hash_ = load<uint64_t>(p + body);
         break;
+      case kNamePrefix: {
+        uint64_t from = body;
+        if (!read_varint(p, from, body + len, name_prefix) || from != body + len) return Status::Corrupt;
+        break;
+      }
       default:
         if (tag & kTagRequired) return Status::UnsupportedVersion;
     }
+  }
+  // A clip name given as a prefix of the source name: never beside a clip name record, never past the source.
+  if (seen & (1u << kNamePrefix)) {
+    if ((seen & (1u << kClipName)) || !(seen & (1u << kSourceName)) || name_prefix > v.source_size_)
+      return Status::Corrupt;
+    v.name_offset_ = v.source_offset_, v.name_size_ = name_prefix;
   }
   v.records_end_ = uint32_t(at);
   return v.open_sections(at, false, 0);

@@ -31,9 +31,10 @@ struct CompressSettings {
   SearchOrder order = SearchOrder::RootToLeaf;
   bool page_aligned = false;   // every block on a 4 KiB page, for memory mapping and streaming
   bool embed_skeleton = true;  // joint names, parents and rest pose, so the file plays and inspects alone
-  // Frames per block, 1 to format::kMaxBlockFrames (32): longer blocks store fewer block headers and wider
-  // block ranges (docs/codec.md measures both).
-  uint32_t block_frames = format::kBlockFrames;
+  // Frames per block, 1 to format::kMaxBlockFrames (32), or 0: 16 (format::kBlockFrames), and for a clip of up
+  // to 64 frames whichever length with fewer blocks makes the smaller file (each is compressed: up to 3x the
+  // time of such a short clip). Longer blocks store fewer block headers but wider block ranges (docs/codec.md).
+  uint32_t block_frames = 0;
   uint32_t threads = 0;        // 0 = every core; the output is the same bytes whatever the count
   // Runs the compressor's loops on this pool instead (threads is then ignored): a batch shares one pool, so no
   // thread is started per clip. Not owned; must outlive the call.

@@ -36,6 +36,7 @@ enum RecordTag : uint8_t {
   kStartTime = 3,     // f64: seconds, the clip's first frame on the source's timeline
   kSkeletonHash = 4,  // u64: skeleton_hash() of the skeleton the clip was made for
   kMetric = 5,        // the error metric the writer held the bound on, and its figures (offline; FORMAT.md)
+  kNamePrefix = 6,    // LEB128 n: the clip name is the source name's first n bytes (instead of kClipName)
 };
 inline constexpr uint8_t kTagRequired = 0x80;
 }  // namespace v2
