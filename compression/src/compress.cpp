@@ -125,8 +125,8 @@ class Compressor {
       parallel_for(uint32_t(todo.size()), settings_, [&](uint32_t i) {
         const uint32_t b = todo[i];
         results_[b] = search_block(ctx_, b, floors_[b]);
-        blocks_[b] = write_block(plan_, std::min(plan_.block_frames, plan_.frames - b * plan_.block_frames), results_[b].tracks,
-                                 results_[b].samples);
+        const uint32_t frames = std::min(plan_.block_frames, plan_.frames - b * plan_.block_frames);
+        blocks_[b] = write_block(plan_, frames, results_[b].tracks, results_[b].samples);
       });
       file = write_file(plan_, clip_, settings_, blocks_, with_record);
       todo = verify(file, worst);
