@@ -1181,7 +1181,7 @@ TEST_CASE("version 2 metadata records: known ones read, unknown ones skipped unl
   compress_into(named, clip);
   CHECK(named.view.clip_name() == "01_01");
   CHECK(named.view.source_name() == "01_01.bvh");
-  CHECK(named.view.section_sizes().records == (2 + 9) + (2 + 1) + (2 + 8) + 1);
+  CHECK(inspect::section_sizes(named.view).records == (2 + 9) + (2 + 1) + (2 + 8) + 1);
   CHECK(open_bytes(with_record(named.bytes, {format::v2::kClipName, 1, 'x'})) == Status::Corrupt);  // both names
   clip.name.clear();
   Decoded unnamed;
