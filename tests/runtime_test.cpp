@@ -754,8 +754,8 @@ TEST_CASE("PoseWrite::Stored writes exactly the sub-tracks the clip stores, bit 
       }
     }
   // Without a skeleton section and with no rest pose given, PoseWrite::All cannot build the default sub-tracks;
-  // Stored does not need them.
-  CompressSettings bare;
+  // Stored does not need them. (The block length of compress_into's, so that both files hold the same blocks.)
+  CompressSettings bare = sixteen();
   bare.embed_skeleton = false;
   std::vector<std::byte> bytes = compress(clip, bare);
   ClipView nv;
