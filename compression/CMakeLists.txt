@@ -16,6 +16,7 @@ add_library(animz_codec
   src/block_encoder.cpp
   src/rate_search.cpp
   src/writer.cpp
+  src/scalar_encoder.cpp
   src/file_io.cpp
 )
 add_library(animz::codec ALIAS animz_codec)

@@ -11,6 +11,7 @@ add_library(animz_runtime
   src/clip_sampler.cpp
   src/matrix.cpp
   src/additive.cpp
+  src/scalar_tracks.cpp
 )
 add_library(animz::runtime ALIAS animz_runtime)
 set_target_properties(animz_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME animz_runtime)

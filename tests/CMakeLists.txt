@@ -30,6 +30,7 @@ animz_test(task_pool_test task_pool_test.cpp LIBS animz::compression)
 animz_test(runtime_test runtime_test.cpp LIBS animz::compression glm::glm)
 animz_test(streaming_test streaming_test.cpp LIBS animz::streaming animz::compression)
 animz_test(additive_test additive_test.cpp LIBS animz::compression)
+animz_test(scalar_tracks_test scalar_tracks_test.cpp LIBS animz::compression)
 # The animz command-line tool, run as a subprocess.
 animz_test(cli_test cli_test.cpp cli_gltf_test.cpp LIBS animz::compression)
 target_compile_definitions(cli_test PRIVATE ANIMZ_CLI="$<TARGET_FILE:animz>")

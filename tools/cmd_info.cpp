@@ -3,6 +3,7 @@
 #include <animz/compression/compress.h>
 #include <animz/runtime/block_decoder.h>
 #include <animz/runtime/inspect.h>
+#include <animz/runtime/scalar_tracks.h>
 
 #include <algorithm>
 #include <cinttypes>
@@ -173,6 +174,15 @@ nlohmann::ordered_json to_json(const AnimzFile& file, const Info& info) {
     joints.push_back(std::move(e));
   }
   j["joint_tracks"] = std::move(joints);
+  ScalarTracks scalars;
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  if (scalars.init(v) == Status::Ok)
+    for (uint32_t i = 0; i < scalars.track_count(); ++i) {
+      const ScalarTrackInfo& t = scalars.track(i);
+      list.push_back({{"name", std::string(t.name)}, {"components", t.components}, {"kind", kind_name(t.kind)},
+                      {"precision", t.precision}});
+    }
+  j["scalar_tracks"] = std::move(list);
   return j;
 }
 
@@ -276,6 +286,20 @@ void print_text(const AnimzFile& file, const Info& info) {
   std::printf("\njoints (R, T, S: how the %s, %s and %s are stored; bits per component per frame):\n",
               kSubTrackNames[0], kSubTrackNames[1], kSubTrackNames[2]);
   joints.print(std::cout);
+  ScalarTracks scalars;
+  if (const Status st = scalars.init(v); st != Status::Ok) {
+    std::printf("\nscalar tracks: %s\n", describe(st));
+  } else if (scalars.track_count() > 0) {
+    Table t({"track", "<name", "components", "<kind", "precision"});
+    for (uint32_t i = 0; i < scalars.track_count(); ++i) {
+      const ScalarTrackInfo& s = scalars.track(i);
+      t.add({std::to_string(i), std::string(s.name), std::to_string(s.components), kind_name(s.kind),
+             fixed(s.precision, 6)});
+    }
+    std::printf("\nscalar tracks (%u; default is 0 in every component; precision in the track's own units):\n",
+                scalars.track_count());
+    t.print(std::cout);
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <unordered_set>
 
+#include "codec.h"
 #include "quat_math.h"
 
 namespace animz::offline {
@@ -86,7 +87,8 @@ void validate(const Skeleton& s, const std::string& what) {
 }
 
 void validate(const Clip& clip, const std::string& what) {
-  validate(clip.skeleton, what);
+  // A clip of scalar tracks only has no joint (docs/scalar_tracks.md).
+  if (clip.joint_count() > 0 || clip.scalars.empty()) validate(clip.skeleton, what);
   const uint32_t n = clip.joint_count();
   if (const std::string why = sample_rate_problem(clip.sample_rate); !why.empty()) throw Error(what + ": " + why);
   if (clip.frame_count == 0) throw Error(what + ": the clip has no frames");
@@ -102,6 +104,7 @@ void validate(const Clip& clip, const std::string& what) {
         !std::isfinite(e.threshold))
       throw Error(where(what, clip.skeleton, j) + ": shell distance and threshold must be positive and finite");
   }
+  codec::check_scalar_tracks(clip, what);
   for (uint32_t f = 0; f < clip.frame_count; ++f)
     for (uint32_t j = 0; j < n; ++j) {
       const Transform& t = clip.at(f, j);

@@ -62,8 +62,21 @@ void encode_track(const TrackPlan& sub, bool rotation, const BlockSamples& sampl
 std::vector<uint8_t> write_block(const Plan& plan, uint32_t frames, const std::vector<EncodedTrack>& tracks,
                                  const std::vector<BlockSamples>& samples);
 
+// Scalar tracks' record 7 (without the blocks' part offsets, which write_file appends) and each block's scalar
+// part, appended to the block's transform bytes (docs/FORMAT.md). Empty when the clip has no scalar tracks.
+struct ScalarParts {
+  std::vector<uint8_t> record;
+  std::vector<std::vector<uint8_t>> parts;  // per block
+};
+// Throws Error naming `what` for a scalar track of 0 or more than 4 components, a bad precision, a wrong number of
+// values or a non-finite one. Cost: O(values).
+void check_scalar_tracks(const Clip& clip, const std::string& what);
+ScalarParts encode_scalars(const Clip& clip, uint32_t blocks, uint32_t block_frames);
+
 // The whole file: metadata, block index and blocks. metric: the metric record to write (none when null).
+// With scalar tracks, each block is its transform bytes followed by scalars.parts[b].
 std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const CompressSettings& settings,
-                                  const std::vector<std::vector<uint8_t>>& blocks, const MetricRecord* metric);
+                                  const std::vector<std::vector<uint8_t>>& blocks, const MetricRecord* metric,
+                                  const ScalarParts& scalars = {});
 
 }  // namespace animz::offline::codec

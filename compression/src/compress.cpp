@@ -112,6 +112,7 @@ class Compressor {
     floors_.assign(plan_.blocks, {});
     std::vector<uint32_t> todo(plan_.blocks);
     for (uint32_t b = 0; b < plan_.blocks; ++b) todo[b] = b;
+    const ScalarParts scalars = encode_scalars(clip_, plan_.blocks, plan_.block_frames);
     std::vector<std::byte> file;
     uint32_t rounds = 0;
     Worst worst;
@@ -128,7 +129,7 @@ class Compressor {
         const uint32_t frames = std::min(plan_.block_frames, plan_.frames - b * plan_.block_frames);
         blocks_[b] = write_block(plan_, frames, results_[b].tracks, results_[b].samples);
       });
-      file = write_file(plan_, clip_, settings_, blocks_, with_record);
+      file = write_file(plan_, clip_, settings_, blocks_, with_record, scalars);
       todo = verify(file, worst);
       if (todo.empty() || rounds >= 16) break;
     }
@@ -431,6 +432,17 @@ std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settin
     throw Error(clip.name + ": the hierarchy is too deep to compress in bounded time: the sum over joints of their "
                 "depth is " + std::to_string(hierarchy.depth_sum) + ", past the limit of " +
                 std::to_string(kMaxDepthSum) + " (a chain longer than 2,828 joints is; real rigs stay under 20,000)");
+  if (clip.joint_count() == 0) {  // scalar tracks only: no metric, no search over joints
+    if (clip.scalars.empty()) throw Error((clip.name.empty() ? "clip" : clip.name) + ": no joint and no scalar track to compress");
+    Plan plan;
+    plan.frames = clip.frame_count;
+    plan.block_frames = settings.block_frames != 0 ? settings.block_frames : kBlockFrames;
+    plan.blocks = (clip.frame_count + plan.block_frames - 1) / plan.block_frames;
+    std::vector<std::byte> out = write_file(plan, clip, settings, std::vector<std::vector<uint8_t>>(plan.blocks),
+                                            nullptr, encode_scalars(clip, plan.blocks, plan.block_frames));
+    if (stats) stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+  }
   if (settings.mesh) validate(*settings.mesh, clip.skeleton, clip.name.empty() ? "mesh" : clip.name + ": mesh");
   if (!settings.additive_base.empty()) check_additive_base(clip, settings.additive_base);
   const Metric metric(clip.skeleton, clip.joint_error, settings.metric, settings.mesh,

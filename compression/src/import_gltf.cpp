@@ -316,8 +316,9 @@ glm::dquat slerp_shortest(glm::dquat a, glm::dquat b, double s) {
 }
 
 struct ChannelData {
-  size_t joint;
-  enum Path { kTranslation, kRotation, kScale } path;
+  size_t joint;  // kWeights: the clip's first scalar track of this node's morph targets
+  enum Path { kTranslation, kRotation, kScale, kWeights } path;
+  size_t width = 3;  // values per key: 3, 4 for rotations, the morph target count for weights
   enum Interp { kLinear, kStep, kCubic } interp;
   const std::vector<double>* times;
   std::vector<double> values;  // width per key, or 3 * width per key for CUBICSPLINE (in-tangent, value, out)
@@ -447,14 +448,20 @@ class Importer {
     if (m_.skins.empty()) {
       // Node animation (props, doors, cameras): the skeleton is every node an animation moves, and its
       // ancestors, so that the clip plays in the file's own hierarchy.
-      size_t moved = 0;
+      size_t moved = 0, weights = 0;
       for (const tinygltf::Animation& anim : m_.animations)
         for (const tinygltf::AnimationChannel& ch : anim.channels) {
           if (ch.target_node < 0 || size_t(ch.target_node) >= n) continue;  // reported with the animation
+          weights += ch.target_path == "weights";
           if (ch.target_path != "translation" && ch.target_path != "rotation" && ch.target_path != "scale") continue;
           moved += !in_skeleton[size_t(ch.target_node)];
           for (int k = ch.target_node; k >= 0 && !in_skeleton[size_t(k)]; k = parent_[size_t(k)]) in_skeleton[size_t(k)] = 1;
         }
+      if (moved == 0 && weights > 0) {
+        note("the file has no skin and its animations move no node: clips of morph target weights only (no joint)");
+        joint_of_node_.assign(n, -1);
+        return;
+      }
       if (moved == 0)
         fail(m_.animations.empty() ? "the file has no skin and no animation: nothing to import"
                                    : "the file has no skin and its animations move no node: nothing to import");
@@ -564,13 +571,14 @@ class Importer {
       else if (ch.target_path == "scale")
         d.path = ChannelData::kScale;
       else if (ch.target_path == "weights") {
-        ++weights;
-        continue;
+        d.path = ChannelData::kWeights;
       } else {
         note(where + ": target path '" + ch.target_path + "' is not supported: ignored");
         continue;
       }
-      const int32_t joint = joint_of_node_[size_t(ch.target_node)];
+      const int32_t joint = d.path == ChannelData::kWeights ? morph_tracks(ch.target_node, where, clip) : joint_of_node_[size_t(ch.target_node)];
+      if (d.path == ChannelData::kWeights && joint >= 0) ++weights;
+      if (joint < 0 && d.path == ChannelData::kWeights) continue;  // morph_tracks noted why
       if (joint < 0) {
         note(where + " animates " + node_label(ch.target_node) + ", which is not in the skeleton: ignored");
         continue;
@@ -594,11 +602,14 @@ class Importer {
         fail(where + ": unknown interpolation '" + s.interpolation + "'");
       d.where = where;
       d.times = &times(s.input, where);
-      const int type = d.path == ChannelData::kRotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3;
+      const int type = d.path == ChannelData::kRotation ? TINYGLTF_TYPE_VEC4
+                       : d.path == ChannelData::kWeights ? TINYGLTF_TYPE_SCALAR : TINYGLTF_TYPE_VEC3;
       d.values = g_.read(s.output, type, where + " output");
+      d.width = d.path == ChannelData::kRotation ? 4 : d.path == ChannelData::kWeights ? morph_targets(ch.target_node) : 3;
       const size_t per_key = d.interp == ChannelData::kCubic ? 3 : 1;
       const size_t keys = d.times->size();
-      if (d.values.size() / size_t(tinygltf::GetNumComponentsInType(uint32_t(type))) != keys * per_key)
+      if (d.values.size() / (d.path == ChannelData::kWeights ? d.width : size_t(tinygltf::GetNumComponentsInType(uint32_t(type)))) != keys * per_key ||
+          d.values.size() % (d.path == ChannelData::kWeights ? d.width : 1) != 0)
         fail(where + ": " + std::to_string(g_.count(s.output)) + " output values for " + std::to_string(keys) +
              " keyframes" + (per_key == 3 ? " (CUBICSPLINE needs 3 per keyframe)" : ""));
       if (d.path == ChannelData::kRotation)
@@ -607,7 +618,7 @@ class Importer {
             fail(where + ": keyframe " + std::to_string(k) + " is a zero quaternion");
       channels.push_back(std::move(d));
     }
-    if (weights) note(label + ": " + std::to_string(weights) + " morph target weight channel(s) ignored");
+    if (weights) note(label + ": " + std::to_string(weights) + " morph target weight channel(s), as scalar tracks");
 
     double t0 = 0.0, t1 = 0.0;
     std::vector<double> all;
@@ -638,7 +649,7 @@ class Importer {
     if (t0 != 0.0) note(label + " starts at " + num(t0) + " s; its first frame is there");
     clip.start_time = t0;  // kept in the file, so decompress can restore the source's timeline
     const double frames = std::round((t1 - t0) * rate) + 1.0;
-    if (!(frames * double(n) <= double(kMaxSamples)))
+    if (!(frames * double(n + clip.scalars.size()) <= double(kMaxSamples)))
       fail(label + ": " + num(t1 - t0) + " s at " + num(rate) + " Hz is " + num(frames) + " frames of " +
            std::to_string(n) + " joints, more than the limit of " + std::to_string(kMaxSamples) + " samples");
     clip.sample_rate = float(rate);
@@ -646,6 +657,7 @@ class Importer {
     clip.samples.resize(size_t(clip.frame_count) * n);
     for (uint32_t f = 0; f < clip.frame_count; ++f)
       std::copy(skeleton_.rest.begin(), skeleton_.rest.end(), clip.samples.begin() + std::ptrdiff_t(size_t(f) * n));
+    for (ScalarTrack& t : clip.scalars) t.values.assign(size_t(clip.frame_count), 0.0f);
     for (const ChannelData& d : channels) sample(d, t0, rate, clip);
     clip.joint_error = default_joint_error(clip.skeleton, options_.high_accuracy);
     validate(clip, path_ + ": " + label);
@@ -656,7 +668,7 @@ class Importer {
   // CUBICSPLINE is a Hermite spline with tangents scaled by the key interval).
   void sample(const ChannelData& d, double t0, double rate, Clip& clip) const {
     const std::vector<double>& t = *d.times;
-    const size_t width = d.path == ChannelData::kRotation ? 4 : 3;
+    const size_t width = d.width;
     const size_t per_key = d.interp == ChannelData::kCubic ? 3 : 1;
     const size_t value_at = d.interp == ChannelData::kCubic ? 1 : 0;
     auto value = [&](size_t key, size_t part) { return &d.values[(key * per_key + part) * width]; };
@@ -667,7 +679,9 @@ class Importer {
       // Frame times within float rounding of a key time are that key: STEP must not fall to the previous key.
       const double eps = 1e-6 + std::fabs(time) * 1e-6;
       while (k + 1 < t.size() && t[k + 1] <= time + eps) ++k;
-      double out[4];
+      double out_small[4];
+      std::vector<double> out_wide(width > 4 ? width : 0);
+      double* out = width > 4 ? out_wide.data() : out_small;
       if (k + 1 == t.size() || time <= t[k] + eps || d.interp == ChannelData::kStep) {
         std::copy_n(value(k, value_at), width, out);
       } else {
@@ -688,6 +702,10 @@ class Importer {
             out[c] = h00 * value(k, 1)[c] + h10 * value(k, 2)[c] + h01 * value(k + 1, 1)[c] + h11 * value(k + 1, 0)[c];
         }
       }
+      if (d.path == ChannelData::kWeights) {  // one scalar track per morph target
+        for (size_t c = 0; c < width; ++c) clip.scalars[d.joint + c].values[f] = float(out[c]);
+        continue;
+      }
       Transform& x = clip.samples[size_t(f) * n + d.joint];
       if (d.path == ChannelData::kRotation) {
         const double len = quat_length(out);
@@ -700,6 +718,41 @@ class Importer {
         x.scale = {float(out[0]), float(out[1]), float(out[2])};
       }
     }
+  }
+
+  // Morph targets of a node's mesh (its first primitive's), 0 without a mesh.
+  size_t morph_targets(int node) const {
+    const int mesh = m_.nodes[size_t(node)].mesh;
+    if (mesh < 0 || size_t(mesh) >= m_.meshes.size() || m_.meshes[size_t(mesh)].primitives.empty()) return 0;
+    return m_.meshes[size_t(mesh)].primitives[0].targets.size();
+  }
+
+  // Adds one 1-component scalar track per morph target of the node's mesh to the clip, named
+  // "<node>/<target name>" from the mesh's extras.targetNames when present, else "<node>/<index>". Returns the
+  // first track's index, or -1 (noted) when the node has no morph targets.
+  int32_t morph_tracks(int node, const std::string& where, Clip& clip) {
+    const size_t targets = morph_targets(node);
+    if (targets == 0) {
+      note(where + " animates the morph weights of " + node_label(node) + ", which has no morph targets: ignored");
+      return -1;
+    }
+    const tinygltf::Mesh& mesh = m_.meshes[size_t(m_.nodes[size_t(node)].mesh)];
+    const tinygltf::Value& names = mesh.extras.Has("targetNames") ? mesh.extras.Get("targetNames") : tinygltf::Value();
+    const std::string& given = m_.nodes[size_t(node)].name;
+    const std::string prefix = given.empty() ? "node_" + std::to_string(node) : given;
+    auto target_name = [&](size_t i) {
+      const bool named = names.IsArray() && i < names.ArrayLen() && names.Get(int(i)).IsString();
+      return prefix + "/" + (named ? names.Get(int(i)).Get<std::string>() : std::to_string(i));
+    };
+    for (size_t k = 0; k < clip.scalars.size(); ++k)  // a second channel of the same node: the same tracks
+      if (clip.scalars[k].name == target_name(0)) return int32_t(k);
+    const int32_t first = int32_t(clip.scalars.size());
+    for (size_t i = 0; i < targets; ++i) {
+      ScalarTrack t;
+      t.name = target_name(i);
+      clip.scalars.push_back(std::move(t));
+    }
+    return first;
   }
 
   // Joint node -> skeleton joint, through a skin's joint list.

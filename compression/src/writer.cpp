@@ -60,7 +60,8 @@ std::vector<std::byte> metric_body(const MetricRecord& m) {
 }  // namespace
 
 std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const CompressSettings& settings,
-                                  const std::vector<std::vector<uint8_t>>& blocks, const MetricRecord* metric) {
+                                  const std::vector<std::vector<uint8_t>>& blocks, const MetricRecord* metric,
+                                  const ScalarParts& scalars) {
   ByteWriter w;
   w.out.resize(v2::kHeaderSize);
 
@@ -86,6 +87,14 @@ std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const Comp
   if (metric) {
     const std::vector<std::byte> body = metric_body(*metric);
     put_record(w, v2::kMetric, body.data(), body.size());
+  }
+  if (!scalars.record.empty()) {  // the scalar tracks, then where each block's scalar part starts in it
+    std::vector<uint8_t> body = scalars.record;
+    for (uint32_t b = 0; b < plan.blocks; ++b) {
+      const uint32_t at = uint32_t(blocks[b].size());
+      body.insert(body.end(), reinterpret_cast<const uint8_t*>(&at), reinterpret_cast<const uint8_t*>(&at) + 4);
+    }
+    put_record(w, v2::kScalarTracks, body.data(), body.size());
   }
   w.put(uint8_t(v2::kEnd));
 
@@ -119,7 +128,8 @@ std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const Comp
   const size_t starts = w.out.size(), sums = starts + (size_t(plan.blocks) - 1) * 4;
   w.out.resize(sums + size_t(plan.blocks) * 4);
 
-  if (settings.embed_skeleton) {
+  const bool skeleton = settings.embed_skeleton && plan.joints > 0;
+  if (skeleton) {
     for (int32_t p : clip.skeleton.parents) w.put(p);
     for (const Transform& t : clip.skeleton.rest) w.put(t);
     for (const std::string& n : clip.skeleton.names) {
@@ -138,6 +148,9 @@ std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const Comp
     const size_t start = w.out.size();
     w.out.insert(w.out.end(), reinterpret_cast<const std::byte*>(blocks[b].data()),
                  reinterpret_cast<const std::byte*>(blocks[b].data()) + blocks[b].size());
+    if (!scalars.parts.empty())
+      w.out.insert(w.out.end(), reinterpret_cast<const std::byte*>(scalars.parts[b].data()),
+                   reinterpret_cast<const std::byte*>(scalars.parts[b].data()) + scalars.parts[b].size());
     if (b + 1 < plan.blocks) w.align(block_align);
     w.set(sums + b * 4, checksum(w.out.data() + start, w.out.size() - start));
   }
@@ -145,9 +158,9 @@ std::vector<std::byte> write_file(const Plan& plan, const Clip& clip, const Comp
 
   std::memcpy(w.out.data() + v2::kMagicOffset, kMagic, 4);
   w.set(v2::kVersionOffset, kVersion);
-  const uint32_t flags = plan.flags | (settings.embed_skeleton ? kFlagSkeleton : 0u) | (clip.additive ? kFlagAdditive : 0u);
+  const uint32_t flags = plan.flags | (skeleton ? kFlagSkeleton : 0u) | (clip.additive ? kFlagAdditive : 0u);
   w.set(v2::kFlagsOffset, uint16_t(flags));
-  w.set(v2::kTrackTypeOffset, uint8_t(kTransforms));
+  w.set(v2::kTrackTypeOffset, uint8_t(plan.joints == 0 ? kScalarsOnly : kTransforms));
   w.set(v2::kBlockFramesOffset, uint8_t(plan.block_frames));
   w.set(v2::kJointCountOffset, uint16_t(plan.joints));
   w.set(v2::kFrameCountOffset, plan.frames);

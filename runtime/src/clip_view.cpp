@@ -101,7 +101,9 @@ Status ClipView::open(std::span<const std::byte> bytes, ClipView& out) {
 
 // The checks every version makes of its header fields, once they are in the view.
 static Status check_header(const ClipView& v, uint32_t block_count) {
-  if (v.joint_count() == 0 || v.joint_count() > kMaxJoints || v.frame_count() == 0) return Status::Corrupt;
+  // A clip of scalar tracks only has no joint; every other has at least one.
+  if ((v.joint_count() == 0) != (v.track_type() == kScalarsOnly)) return Status::Corrupt;
+  if (v.joint_count() > kMaxJoints || v.frame_count() == 0) return Status::Corrupt;
   // Also refuses NaN; a denormal rate would make the duration infinite (found by fuzz_streaming).
   if (!(v.sample_rate() >= float(kMinSampleRate) && v.sample_rate() <= float(kMaxSampleRate))) return Status::Corrupt;
   if (v.block_frames() == 0 || v.block_frames() > kMaxBlockFrames) return Status::Corrupt;
@@ -158,7 +160,7 @@ Status ClipView::open_v2(const std::byte* p, uint64_t size, ClipView& v) {
   v.metadata_size_ = load<uint32_t>(p + kMetadataSizeOffset);
   v.file_size_ = load<uint32_t>(p + kFileSizeOffset);
   if ((v.flags_ & ~kKnownFlags) != 0) return Status::Corrupt;
-  if (v.track_type_ != kTransforms) return Status::UnsupportedVersion;
+  if (v.track_type_ != kTransforms && v.track_type_ != kScalarsOnly) return Status::UnsupportedVersion;
   if (v.block_frames_ == 0) return Status::Corrupt;
   v.block_count_ = uint32_t((uint64_t(v.frame_count_) + v.block_frames_ - 1) / v.block_frames_);
   if (Status s = check_header(v, v.block_count_); s != Status::Ok) return s;
@@ -199,6 +201,7 @@ Status ClipView::open_v2(const std::byte* p, uint64_t size, ClipView& v) {
         if (!read_varint(p, from, body + len, name_prefix) || from != body + len) return Status::Corrupt;
         break;
       }
+      case kScalarTracks: v.scalar_offset_ = body, v.scalar_size_ = len; break;  // ScalarTracks::init reads it
       default:
         if (tag & kTagRequired) return Status::UnsupportedVersion;
     }
@@ -210,6 +213,7 @@ Status ClipView::open_v2(const std::byte* p, uint64_t size, ClipView& v) {
     v.name_offset_ = v.source_offset_, v.name_size_ = name_prefix;
   }
   v.records_end_ = uint32_t(at);
+  if (v.track_type_ == kScalarsOnly && v.scalar_offset_ == 0) return Status::Corrupt;
   return v.open_sections(at, false, 0);
 }
 

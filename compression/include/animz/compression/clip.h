@@ -37,6 +37,15 @@ struct JointError {
 };
 inline constexpr float kHighAccuracyShellDistance = 1.0f;  // metres: joints that carry cameras, weapons, props
 
+// A float curve of 1 to 4 components sampled at the clip's frames (a morph-target weight, an IK or material
+// parameter; docs/scalar_tracks.md). Its default value is 0 in every component.
+struct ScalarTrack {
+  std::string name;            // glTF morph weights: "<node>/<target name>" (extras.targetNames) or "<node>/<index>"
+  uint32_t components = 1;     // 1 to format::kMaxScalarComponents
+  float precision = 0.001f;    // the largest error allowed per component, in the track's own units (> 0)
+  std::vector<float> values;   // frame-major: values[frame * components + c]
+};
+
 // A clip sampled uniformly: frame_count frames at sample_rate Hz (duration (frame_count - 1) / sample_rate).
 struct Clip {
   std::string name;
@@ -48,13 +57,18 @@ struct Clip {
   uint32_t frame_count = 0;
   std::vector<Transform> samples;      // frame-major: samples[frame * joint_count + joint], local space
   std::vector<JointError> joint_error;  // one per joint
+  std::vector<ScalarTrack> scalars;     // float curves beside the joints (a clip may have no joint at all)
 
   uint32_t joint_count() const { return skeleton.joint_count(); }
   float duration() const { return frame_count > 1 ? float(frame_count - 1) / sample_rate : 0.0f; }
   const Transform& at(uint32_t frame, uint32_t joint) const { return samples[size_t(frame) * joint_count() + joint]; }
   Transform& at(uint32_t frame, uint32_t joint) { return samples[size_t(frame) * joint_count() + joint]; }
-  // ACL's convention for raw size: 10 float32 per joint per frame.
-  uint64_t raw_bytes() const { return uint64_t(frame_count) * joint_count() * 40u; }
+  // ACL's convention for raw size: 10 float32 per joint per frame, and a float32 per scalar component per frame.
+  uint64_t raw_bytes() const {
+    uint64_t scalar = 0;
+    for (const ScalarTrack& t : scalars) scalar += t.components;
+    return uint64_t(frame_count) * (uint64_t(joint_count()) * 40u + scalar * 4u);
+  }
 };
 
 // Default error settings for every joint, with joints named in high_accuracy at a 1 m shell.

@@ -2,7 +2,7 @@
 // The formulation, and how the compressor bounds the error of the result, are in docs/additive.md.
 #pragma once
 
-#include <animz/runtime/clip_view.h>
+#include <animz/runtime/status.h>
 #include <animz/runtime/transform.h>
 
 #include <span>

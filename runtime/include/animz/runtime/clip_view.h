@@ -81,6 +81,10 @@ class ClipView {
   // Writes every constant sub-track's value into pose (joint_count entries); other sub-tracks are untouched.
   Status apply_constants(std::span<Transform> pose) const;
 
+  // The scalar-track record's body (format::v2::kScalarTracks), empty when the clip has none; ScalarTracks::init
+  // validates it (animz/runtime/scalar_tracks.h).
+  std::span<const std::byte> scalar_record() const { return {bytes_ + scalar_offset_, scalar_size_}; }
+
   // The embedded skeleton, when kFlagSkeleton is set.
   bool has_skeleton() const { return skeleton_offset_ != 0; }
   int32_t parent(uint32_t joint) const;
@@ -111,6 +115,7 @@ class ClipView {
   double start_time_ = 0.0;
   uint32_t header_size_ = 0, records_end_ = 0;
   uint32_t name_offset_ = 0, name_size_ = 0, source_offset_ = 0, source_size_ = 0;
+  uint32_t scalar_offset_ = 0, scalar_size_ = 0;
   uint32_t kinds_offset_ = 0, const_index_offset_ = 0, constants_offset_ = 0, ranges_offset_ = 0;
   // The block index: u32 start offsets of blocks 1 .. count-1 from block_offsets_ (block 0 starts at
   // metadata_size, the last ends at file_size), then count u32 checksums from block_checksums_.

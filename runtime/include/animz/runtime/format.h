@@ -36,8 +36,11 @@ inline constexpr uint32_t kFlagAdditive = 1u << 3;     // version 2: an additive
 
 // What a version-2 clip's tracks are (header byte 8). Version 1 clips are all kTransforms.
 enum TrackType : uint8_t {
-  kTransforms = 0,  // per joint a rotation, a translation and a scale sub-track
+  kTransforms = 0,  // per joint a rotation, a translation and a scale sub-track (and scalar tracks, if record 7)
+  kScalarsOnly = 1, // no joints (joint count 0): only the scalar tracks of record 7 (docs/scalar_tracks.md)
 };
+inline constexpr uint32_t kMaxScalarComponents = 4;  // components of one scalar track
+inline constexpr uint32_t kMaxScalarTracks = 65535;
 
 // A joint has three sub-tracks, in this order; sub-track s of joint j has index j * 3 + s.
 enum SubTrack : uint32_t { kRotation = 0, kTranslation = 1, kScale = 2 };

@@ -37,6 +37,7 @@ enum RecordTag : uint8_t {
   kSkeletonHash = 4,  // u64: skeleton_hash() of the skeleton the clip was made for
   kMetric = 5,        // the error metric the writer held the bound on, and its figures (offline; FORMAT.md)
   kNamePrefix = 6,    // LEB128 n: the clip name is the source name's first n bytes (instead of kClipName)
+  kScalarTracks = 7,  // scalar tracks: their metadata and each block's scalar part offset (docs/FORMAT.md)
 };
 inline constexpr uint8_t kTagRequired = 0x80;
 }  // namespace v2
