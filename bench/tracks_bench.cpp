@@ -4,6 +4,11 @@
 // and AdditiveJob::run over the pose, ns per pose and per joint. Warm cache, median of timed samples
 // (bench_common.h measure). Asserts nothing; not part of ctest. Pin it to one core: taskset -c 1.
 //
+// Scalar tracks: ScalarTracks::sample at every frame and midpoint in order, ns per sample and per track, for
+// AnimatedMorphCube and for 64 generated 1-component curves (sines of different rates, 300 frames, precision
+// 0.001); and ClipSampler::sample of the knight's Walk with and without 64 such tracks beside it (the pose's ns
+// must not change).
+//
 // Usage: animz_bench_tracks [--budget-ms N]
 #include "bench_common.h"
 
@@ -12,6 +17,9 @@
 #include <animz/compression/import.h>
 #include <animz/runtime/additive.h>
 #include <animz/runtime/clip_sampler.h>
+#include <animz/runtime/scalar_tracks.h>
+
+#include <cmath>
 
 using namespace animz;
 using namespace animz::offline;
@@ -62,6 +70,31 @@ void run(const char* label, const Clip& clip, const std::vector<Transform>& base
               plain_ns, add_ns, job.median_ns, job.median_ns / n);
 }
 
+// ns per ScalarTracks::sample over every frame and midpoint, in order.
+double scalar_ns(const std::vector<std::byte>& bytes, double budget_ns, uint32_t& tracks_out) {
+  ClipView view;
+  ScalarTracks tracks;
+  if (ClipView::open(bytes, view) != Status::Ok || tracks.init(view) != Status::Ok) std::exit(1);
+  tracks_out = tracks.track_count();
+  std::vector<float> out(tracks.value_count());
+  const uint32_t steps = 2 * view.frame_count() - 1;
+  return measure([&] {
+    for (uint32_t s = 0; s < steps; ++s) {
+      (void)tracks.sample(s * 0.5 / view.sample_rate(), Looping::Clamp, Rounding::None, out);
+      g_sink = g_sink + out[0];
+    }
+  }, [] {}, steps, budget_ns).median_ns;
+}
+
+std::vector<ScalarTrack> curves(uint32_t count, uint32_t frames) {
+  std::vector<ScalarTrack> out(count);
+  for (uint32_t i = 0; i < count; ++i) {
+    out[i].name = "curve" + std::to_string(i);
+    for (uint32_t f = 0; f < frames; ++f) out[i].values.push_back(0.5f + 0.5f * float(std::sin(0.05 * (i + 1) * f)));
+  }
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -83,5 +116,27 @@ int main(int argc, char** argv) {
     run(label.c_str(), pick(knight, name), base_pose(pick(knight, "Idle"), 0.0, "Idle"), budget);
   }
   run("CMU 01_03 over its frame 0", cmu, base_pose(cmu, 0.0, "01_03"), budget);
+
+  std::printf("\n| scalar clip | tracks | frames | raw bytes | bytes | ScalarTracks::sample (ns) | ns per track |\n"
+              "|---|---:|---:|---:|---:|---:|---:|\n");
+  Clip cube = import_file("/usr/share/assimp/models/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf").clips.at(0);
+  Clip gen;
+  gen.name = "curves";
+  gen.frame_count = 300;
+  gen.sample_rate = 30.0f;
+  gen.scalars = curves(64, gen.frame_count);
+  for (const Clip* c : {&cube, &gen}) {
+    const std::vector<std::byte> bytes = compress(*c);
+    uint32_t n = 0;
+    const double ns = scalar_ns(bytes, budget, n);
+    std::printf("| %s | %u | %u | %llu | %zu | %.1f | %.2f |\n", c == &cube ? "AnimatedMorphCube (0.001)" : "64 sines (0.001)", n,
+                c->frame_count, static_cast<unsigned long long>(c->raw_bytes()), bytes.size(), ns, ns / n);
+  }
+  Clip walk = pick(knight, "Walk");
+  const std::vector<std::byte> plain = compress(walk);
+  walk.scalars = curves(64, walk.frame_count);
+  const std::vector<std::byte> with = compress(walk);
+  std::printf("\nknight Walk, ClipSampler::sample forward: %.1f ns/pose without scalar tracks (%zu bytes), %.1f ns/pose "
+              "with 64 beside it (%zu bytes)\n", forward_ns(plain, budget), plain.size(), forward_ns(with, budget), with.size());
   return 0;
 }

@@ -730,3 +730,21 @@ TEST_CASE("the metric record: info names the metric and its figures, compress an
   r = run_animz(s, {"verify", animz::test::kKnight, s / "j.animz", "--metric", "joint"});
   CHECK(contains(r.out, "metric         joint"));
 }
+
+TEST_CASE("scalar tracks: AnimatedMorphCube's morph weights compress, show in info and verify per track") {
+  const std::string cube =
+      "/usr/share/assimp/models/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf";
+  animz::test::require_file(cube);
+  Scratch s("scalar_tracks");
+  REQUIRE(run_animz(s, {"compress", cube, "-o", s / "cube.animz", "--quiet"}).code == 0);
+  Run r = run_animz(s, {"info", s / "cube.animz"});
+  CHECK(r.code == 0);
+  CHECK(contains(r.out, "scalar tracks (2;"));
+  CHECK(contains(r.out, "AnimatedMorphCube/1"));
+  r = run_animz(s, {"verify", cube, s / "cube.animz", "--json", s / "v.json"});
+  CHECK(r.code == 0);
+  CHECK(contains(r.out, "scalar track   'AnimatedMorphCube/0': max "));
+  const nlohmann::json doc = nlohmann::json::parse(read_text(s / "v.json"));
+  REQUIRE(doc["files"][0]["scalar_tracks"].size() == 2);
+  for (const auto& t : doc["files"][0]["scalar_tracks"]) CHECK(t["max_error"].get<double>() <= 0.001);
+}

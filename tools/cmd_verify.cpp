@@ -4,6 +4,7 @@
 #include <animz/compression/metric.h>
 #include <animz/compression/import.h>
 #include <animz/runtime/clip_sampler.h>
+#include <animz/runtime/scalar_tracks.h>
 
 #include <chrono>
 #include <cmath>
@@ -67,7 +68,52 @@ struct Verdict {
   double joint_metric = 0.0;
   std::string joint_metric_joint;
   double seconds = 0.0;
+  struct Scalar {
+    std::string name;
+    double max = 0.0, worst_time = 0.0;  // in the track's units; seconds
+    float precision = 0.0f;
+  };
+  std::vector<Scalar> scalars;  // every scalar track of FILE, at every frame and midpoint
+  bool held() const {
+    bool ok = report.bound_held;
+    for (const Scalar& x : scalars) ok = ok && x.max <= double(x.precision) * (1.0 + 1e-6);
+    return ok;
+  }
 };
+
+// Each scalar track of the file against the source's track of that name, at every frame and midpoint (the
+// source interpolated linearly, as playback does). Throws Error naming the file or source.
+std::vector<Verdict::Scalar> scalar_errors(const Clip& raw, const AnimzFile& file, const std::string& source) {
+  ScalarTracks tracks;
+  if (const Status s = tracks.init(file.view); s != Status::Ok)
+    throw Error(file.path + ": scalar tracks: " + describe(s));
+  std::vector<Verdict::Scalar> out(tracks.track_count());
+  std::vector<const ScalarTrack*> from(tracks.track_count());
+  for (uint32_t i = 0; i < tracks.track_count(); ++i) {
+    out[i].name = std::string(tracks.track(i).name);
+    out[i].precision = tracks.track(i).precision;
+    for (const ScalarTrack& t : raw.scalars)
+      if (t.name == out[i].name && t.components == tracks.track(i).components) from[i] = &t;
+    if (!from[i]) throw Error(source + ": clip '" + raw.name + "' has no scalar track '" + out[i].name + "' of " + file.path);
+  }
+  std::vector<float> values(tracks.value_count());
+  const uint32_t steps = raw.frame_count > 1 ? 2 * raw.frame_count - 1 : 1;
+  for (uint32_t step = 0; step < steps; ++step) {
+    const double t = step * 0.5 / double(raw.sample_rate);
+    if (const Status s = tracks.sample(t, Looping::Clamp, Rounding::None, values); s != Status::Ok)
+      throw Error(file.path + ": scalar tracks at " + fixed(t, 4) + " s: " + describe(s));
+    const uint32_t a = step / 2, b = std::min(a + step % 2, raw.frame_count - 1);
+    for (uint32_t i = 0; i < tracks.track_count(); ++i) {
+      const ScalarTrack& r = *from[i];
+      for (uint32_t c = 0; c < r.components; ++c) {
+        const float va = r.values[size_t(a) * r.components + c], vb = r.values[size_t(b) * r.components + c];
+        const double e = std::fabs(double(values[tracks.track(i).first + c]) - (va + (vb - va) * (step % 2 ? 0.5f : 0.0f)));
+        if (e > out[i].max) out[i].max = e, out[i].worst_time = t;
+      }
+    }
+  }
+  return out;
+}
 
 // SOURCE imported at most once per sample rate (a multi-clip glTF is checked against many files).
 class SourceCache {
@@ -159,9 +205,11 @@ Verdict verify_one(const Options& o, SourceCache& sources, const std::string& pa
   // The metric compress used: the source's skinned mesh when it has one (issue 10), else ACL's virtual vertices.
   const std::optional<SkinnedMesh> fitted = o.error.mesh_for(raw, *imported, source);
   const SkinnedMesh* mesh = fitted ? &*fitted : nullptr;
-  out.report = measure_error(raw, Metric(raw.skeleton, raw.joint_error, o.error.kind(mesh, source), mesh, source),
-                             lossy, true, mesh);
+  if (n > 0)  // a clip of scalar tracks only has no joint to measure
+    out.report = measure_error(raw, Metric(raw.skeleton, raw.joint_error, o.error.kind(mesh, source), mesh, source),
+                               lossy, true, mesh);
   if (mesh) out.mesh_joint = raw.skeleton.names[out.report.mesh_worst_joint];
+  out.scalars = scalar_errors(raw, *file, source);
   const ErrorReport& r = out.report;
   const ErrorReport joint_metric = r.metric == MetricKind::Joint ? r : measure_error(raw, lossy, true);
   out.joint_metric = joint_metric.max;
@@ -177,8 +225,8 @@ Verdict verify_one(const Options& o, SourceCache& sources, const std::string& pa
   out.joints = n;
   out.frames = raw.frame_count;
   out.sample_rate = raw.sample_rate;
-  out.bound = describe_bound(raw);
-  out.worst_joint = raw.skeleton.names[r.worst_joint];
+  out.bound = n > 0 ? describe_bound(raw) : "no joint";
+  out.worst_joint = n > 0 ? raw.skeleton.names[r.worst_joint] : "-";
   out.seconds = seconds;
   return out;
 }
@@ -199,8 +247,18 @@ void print_text(const Verdict& d, const std::string& source) {
   std::printf("  p99            %.5f mm\n", r.p99 * 1000.0);
   std::printf("  within bound   %.3f%% of %llu joint-samples\n", r.pct_within,
               static_cast<unsigned long long>(r.joint_samples));
+  for (const Verdict::Scalar& x : d.scalars)
+    std::printf("  scalar track   '%s': max %.6g at t = %.4f s (precision %.6g)%s\n", x.name.c_str(), x.max, x.worst_time,
+                double(x.precision), x.max <= double(x.precision) * (1.0 + 1e-6) ? "" : " BROKEN");
   std::printf("  measured in    %.3f s\n", d.seconds);
-  std::printf("  result         %s\n", r.bound_held ? "bound held" : "BOUND BROKEN");
+  std::printf("  result         %s\n", d.held() ? "bound held" : "BOUND BROKEN");
+}
+
+nlohmann::ordered_json scalars_json(const Verdict& d) {
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const Verdict::Scalar& x : d.scalars)
+    list.push_back({{"name", x.name}, {"max_error", x.max}, {"worst_time_s", x.worst_time}, {"precision", x.precision}});
+  return list;
 }
 
 nlohmann::ordered_json to_json(const Verdict& d, bool timeline) {
@@ -219,7 +277,8 @@ nlohmann::ordered_json to_json(const Verdict& d, bool timeline) {
           {"within_bound_percent", r.pct_within},
           {"joint_samples", r.joint_samples},
           {"measure_s", d.seconds},
-          {"bound_held", r.bound_held},
+          {"bound_held", d.held()},
+          {"scalar_tracks", scalars_json(d)},
           {"metric", metric_name(r.metric)},
           {"joint_metric_max_mm", d.joint_metric * 1000.0},
           {"joint_metric_worst_joint", d.joint_metric_joint},
@@ -280,7 +339,7 @@ int cmd_verify(std::span<const std::string> args) {
         print_text(d, o.files[0]);
       }
       doc["files"].push_back(to_json(d, o.timeline));
-      broken = broken || !d.report.bound_held;
+      broken = broken || !d.held();
     } catch (const std::exception& e) {
       std::fflush(stdout);
       std::cerr << "animz verify: " << e.what() << "\n";
