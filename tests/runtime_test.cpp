@@ -1075,7 +1075,8 @@ TEST_CASE("ClipView rejects bad input with the right Status") {
   CHECK(open_bytes(text) == Status::BadMagic);
   CHECK(corrupt(kVersionOffset, uint16_t(3)) == Status::UnsupportedVersion);
   CHECK(corrupt(kVersionOffset, uint16_t(0)) == Status::UnsupportedVersion);
-  CHECK(corrupt(kTrackTypeOffset, uint8_t(1)) == Status::UnsupportedVersion);  // a track type from the future
+  CHECK(corrupt(kTrackTypeOffset, uint8_t(2)) == Status::UnsupportedVersion);  // a track type from the future
+  CHECK(corrupt(kTrackTypeOffset, uint8_t(1)) == Status::Corrupt);  // scalar tracks only, yet joints and no record 5
 
   // Impossible header values, each with a valid checksum.
   CHECK(corrupt(kFlagsOffset, uint16_t(d.view.flags() | (1u << 7))) == Status::Corrupt);
