@@ -236,7 +236,9 @@ TEST_CASE("a flipped byte anywhere in the header or metadata is rejected") {
       const Status s = ClipView::open(damaged, v);
       bool ok;
       if (at < 4) ok = s == Status::BadMagic;
-      else if (at < 6 || at == format::v2::kTrackTypeOffset) ok = s == Status::UnsupportedVersion;
+      else if (at < 6) ok = s == Status::UnsupportedVersion;
+      // Another track type: from the future, or scalar tracks only (1), which a clip with joints cannot be.
+      else if (at == format::v2::kTrackTypeOffset) ok = s == Status::UnsupportedVersion || (mask == 1 && s == Status::Corrupt);
       else ok = s == Status::ChecksumMismatch || s == Status::Corrupt || s == Status::Truncated;
       if (!ok) bad.push_back("byte " + std::to_string(at) + " ^ " + std::to_string(mask) + ": " + describe(s));
     }

@@ -733,7 +733,7 @@ class Importer {
   int32_t morph_tracks(int node, const std::string& where, Clip& clip) {
     const size_t targets = morph_targets(node);
     if (targets == 0) {
-      note(where + " animates the morph weights of " + node_label(node) + ", which has no morph targets: ignored");
+      note(where + " is a morph target weight channel of " + node_label(node) + ", which has no morph targets: ignored");
       return -1;
     }
     const tinygltf::Mesh& mesh = m_.meshes[size_t(m_.nodes[size_t(node)].mesh)];
