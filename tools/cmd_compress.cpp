@@ -303,8 +303,10 @@ std::vector<Result> run(const Options& o, Plan& plan, TaskPool& pool, Progress& 
       r.max_error_m = stats.max_error;
       r.metric = stats.metric;
       r.joint_metric_m = stats.joint_metric_error;
-      r.joint_metric_joint = clip.skeleton.names[stats.joint_metric_joint];
-      r.has_mesh = mesh.has_value();
+      // A clip of scalar tracks only has no joint to name.
+      if (stats.joint_metric_joint < clip.skeleton.names.size())
+        r.joint_metric_joint = clip.skeleton.names[stats.joint_metric_joint];
+      r.has_mesh = mesh.has_value() && clip.joint_count() > 0;
       if (r.has_mesh) {
         r.mesh_m = stats.mesh_max_error;
         r.mesh_vertex = stats.mesh_worst_vertex;

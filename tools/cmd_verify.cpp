@@ -208,12 +208,12 @@ Verdict verify_one(const Options& o, SourceCache& sources, const std::string& pa
   if (n > 0)  // a clip of scalar tracks only has no joint to measure
     out.report = measure_error(raw, Metric(raw.skeleton, raw.joint_error, o.error.kind(mesh, source), mesh, source),
                                lossy, true, mesh);
-  if (mesh) out.mesh_joint = raw.skeleton.names[out.report.mesh_worst_joint];
+  if (mesh && n > 0) out.mesh_joint = raw.skeleton.names[out.report.mesh_worst_joint];
   out.scalars = scalar_errors(raw, *file, source);
   const ErrorReport& r = out.report;
-  const ErrorReport joint_metric = r.metric == MetricKind::Joint ? r : measure_error(raw, lossy, true);
+  const ErrorReport joint_metric = n == 0 || r.metric == MetricKind::Joint ? r : measure_error(raw, lossy, true);
   out.joint_metric = joint_metric.max;
-  out.joint_metric_joint = raw.skeleton.names[joint_metric.worst_joint];
+  out.joint_metric_joint = n > 0 ? raw.skeleton.names[joint_metric.worst_joint] : "-";
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const double frame = r.worst_time * double(raw.sample_rate);
