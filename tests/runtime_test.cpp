@@ -1175,7 +1175,7 @@ TEST_CASE("version 2 metadata records: known ones read, unknown ones skipped unl
   CHECK(plain.view.start_time() == 0.0);
   CHECK(open_bytes(with_record(plain.bytes, bad_time)) == Status::Corrupt);
 
-  // A clip named after its file names itself as a prefix of the source name (record 5): 2 + 1 bytes, not 2 + 5.
+  // A clip named after its file names itself as a prefix of the source name (record 6): 2 + 1 bytes, not 2 + 5.
   using format::v2::kNamePrefix;
   clip.name = "01_01";
   Decoded named;
@@ -1188,8 +1188,9 @@ TEST_CASE("version 2 metadata records: known ones read, unknown ones skipped unl
   Decoded unnamed;
   compress_into(unnamed, clip);
   CHECK(unnamed.view.clip_name().empty());
-  ClipView whole;
-  REQUIRE(ClipView::open(with_record(unnamed.bytes, {kNamePrefix, 1, 9}), whole) == Status::Ok);
+  ClipView whole;  // a view of bytes that must outlive it (ASan caught a temporary here)
+  const std::vector<std::byte> whole_bytes = with_record(unnamed.bytes, {kNamePrefix, 1, 9});
+  REQUIRE(ClipView::open(whole_bytes, whole) == Status::Ok);
   CHECK(whole.clip_name() == "01_01.bvh");
   CHECK(open_bytes(with_record(unnamed.bytes, {kNamePrefix, 1, 10})) == Status::Corrupt);     // past the source
   CHECK(open_bytes(with_record(unnamed.bytes, {kNamePrefix, 2, 3, 0})) == Status::Corrupt);   // not its length
