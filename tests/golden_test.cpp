@@ -70,3 +70,7 @@ size_t check_version(const std::string& folder, uint16_t version) {
 TEST_CASE("version 1 golden clips decode to the poses version 1 decoded") {
   CHECK(check_version(std::string(ANIMZ_SOURCE_DIR) + "/tests/data/v1", 1) == 6);
 }
+
+TEST_CASE("version 2 golden clips decode to the poses version 2 decoded") {
+  CHECK(check_version(std::string(ANIMZ_SOURCE_DIR) + "/tests/data/v2", 2) == 11);
+}
