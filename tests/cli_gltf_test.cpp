@@ -1,6 +1,7 @@
 // `animz decompress --into SOURCE.gltf`: the artist's asset written again with decoded clips, checked by animz's
 // own importer and by two clients from the glTF ecosystem run under node: the Khronos validator (npm
 // gltf-validator) and three.js's GLTFLoader + AnimationMixer (npm three), whose pose must equal the runtime's.
+// Also morph weights (scalar tracks) back to glTF: AnimatedMorphCube and a glTF the test writes itself.
 // scripts/setup.sh installs the npm packages outside the source tree; without node or them, those cases skip.
 #include <animz/compression/import.h>
 #include <animz/runtime/clip_sampler.h>
@@ -10,6 +11,9 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -276,4 +280,263 @@ TEST_CASE("verify --timeline: the largest error at every frame and midpoint, who
   // Without the flag the JSON stays small.
   const Run plain = run_animz(s, {"verify", knight(), s / "walk.animz", "--json", "-"});
   CHECK(!nlohmann::json::parse(plain.out)["files"][0].contains("timeline"));
+}
+
+namespace {
+
+const std::string kMorphCube =
+    "/usr/share/assimp/models/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf";
+
+// A small glTF of morph weights only, made here (tests/cli_gltf_test.cpp, so that these cases need no package):
+// a triangle node "Face" with 3 named targets (smile, frown, open) and a node "Blink" with 1 unnamed target,
+// one animation "Talk" of 21 LINEAR keys at 10 Hz: smooth curves and a blink that jumps 0 -> 1 -> 0 in a key.
+// `poison` puts a NaN into Face's weights at key 5. The buffer is morph.bin beside it.
+std::string write_morph_gltf(const Scratch& s, const std::string& name, bool poison = false) {
+  std::vector<float> bin;
+  auto block = [&](const std::vector<float>& v) {
+    const size_t at = bin.size() * 4;
+    bin.insert(bin.end(), v.begin(), v.end());
+    return at;
+  };
+  const size_t keys = 21;
+  std::vector<float> times, face, blink;
+  for (size_t k = 0; k < keys; ++k) {
+    const double t = double(k) / 10.0;
+    times.push_back(float(t));
+    face.insert(face.end(), {float(0.5 + 0.5 * std::sin(3.0 * t)), float(t / 2.0), float(k % 7 < 3 ? 0.0 : 0.8)});
+    blink.push_back(k == 9 || k == 10 ? 1.0f : 0.0f);
+  }
+  if (poison) face[5 * 3 + 1] = std::numeric_limits<float>::quiet_NaN();
+  nlohmann::json views = nlohmann::json::array(), accessors = nlohmann::json::array();
+  auto accessor = [&](const std::vector<float>& v, const char* type, size_t count, bool bounds) {
+    const size_t at = block(v);
+    views.push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", v.size() * 4}});
+    nlohmann::json a = {{"bufferView", views.size() - 1}, {"componentType", 5126}, {"count", count}, {"type", type}};
+    if (bounds) {
+      const size_t n = v.size() / count;
+      std::vector<float> lo(n, 1e30f), hi(n, -1e30f);
+      for (size_t i = 0; i < v.size(); ++i) lo[i % n] = std::min(lo[i % n], v[i]), hi[i % n] = std::max(hi[i % n], v[i]);
+      a["min"] = lo, a["max"] = hi;
+    }
+    accessors.push_back(a);
+    return accessors.size() - 1;
+  };
+  const size_t pos = accessor({0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3", 3, true);
+  std::vector<size_t> targets;
+  for (int t = 0; t < 4; ++t) {
+    std::vector<float> d(9, 0.0f);
+    d[size_t(t % 3) * 3 + 2] = 0.1f * float(t + 1);  // target t lifts one corner
+    targets.push_back(accessor(d, "VEC3", 3, true));
+  }
+  const size_t input = accessor(times, "SCALAR", keys, true);
+  const size_t face_out = accessor(face, "SCALAR", face.size(), false);
+  const size_t blink_out = accessor(blink, "SCALAR", blink.size(), false);
+  auto prim = [&](std::vector<size_t> t) {
+    nlohmann::json p = {{"attributes", {{"POSITION", pos}}}, {"targets", nlohmann::json::array()}};
+    for (size_t a : t) p["targets"].push_back({{"POSITION", a}});
+    return p;
+  };
+  const nlohmann::json doc = {
+      {"asset", {{"version", "2.0"}, {"generator", "animz cli_gltf_test"}}},
+      {"scene", 0},
+      {"scenes", {{{"nodes", {0, 1}}}}},
+      {"nodes", {{{"name", "Face"}, {"mesh", 0}}, {{"name", "Blink"}, {"mesh", 1}, {"translation", {2, 0, 0}}}}},
+      {"meshes",
+       {{{"primitives", {prim({targets[0], targets[1], targets[2]})}},
+         {"weights", {0, 0, 0}},
+         {"extras", {{"targetNames", {"smile", "frown", "open"}}}}},
+        {{"primitives", {prim({targets[3]})}}, {"weights", {0}}}}},
+      {"animations",
+       {{{"name", "Talk"},
+         {"samplers", {{{"input", input}, {"output", face_out}, {"interpolation", "LINEAR"}},
+                       {{"input", input}, {"output", blink_out}, {"interpolation", "LINEAR"}}}},
+         {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}},
+                       {{"sampler", 1}, {"target", {{"node", 1}, {"path", "weights"}}}}}}}}},
+      {"buffers", {{{"uri", name + ".bin"}, {"byteLength", bin.size() * 4}}}},
+      {"bufferViews", views},
+      {"accessors", accessors}};
+  std::ofstream(s / (name + ".bin"), std::ios::binary).write(reinterpret_cast<const char*>(bin.data()),
+                                                             std::streamsize(bin.size() * 4));
+  std::ofstream(s / (name + ".gltf")) << doc.dump(1);
+  return s / (name + ".gltf");
+}
+
+// The JSON part of a .gltf or .glb.
+nlohmann::json gltf_json(const std::string& path) {
+  const std::string bytes = read_text(path);
+  if (bytes.rfind("glTF", 0) != 0) return nlohmann::json::parse(bytes);
+  uint32_t length = 0;
+  REQUIRE(bytes.size() >= 20);
+  std::memcpy(&length, bytes.data() + 12, 4);
+  REQUIRE(bytes.size() >= 20 + size_t(length));
+  return nlohmann::json::parse(bytes.substr(20, length));
+}
+
+// The morph weights of `file` at every frame and midpoint of `rate` (the importer resampling the glTF at twice
+// the rate: its own glTF interpolation, independent of the runtime), by track name.
+std::map<std::string, std::vector<float>> weights_at_half_frames(const std::string& file, float rate) {
+  animz::offline::ImportOptions o;
+  o.sample_rate = 2.0 * rate;
+  const animz::offline::Import imported = animz::offline::import_file(file, o);
+  REQUIRE(imported.clips.size() == 1);
+  std::map<std::string, std::vector<float>> out;
+  for (const animz::offline::ScalarTrack& t : imported.clips[0].scalars) {
+    REQUIRE(t.components == 1);
+    out[t.name] = t.values;
+  }
+  return out;
+}
+
+// The weights channels of a glTF's first animation: node name -> (interpolation, output count / input count,
+// the node's morph targets).
+struct WeightsChannel {
+  std::string interpolation;
+  size_t values_per_key = 0, targets = 0;
+};
+std::map<std::string, WeightsChannel> weights_channels(const nlohmann::json& g) {
+  std::map<std::string, WeightsChannel> out;
+  const nlohmann::json& anim = g["animations"][0];
+  for (const nlohmann::json& c : anim["channels"]) {
+    if (c["target"]["path"] != "weights") continue;
+    const nlohmann::json& node = g["nodes"][c["target"]["node"].get<size_t>()];
+    const nlohmann::json& sampler = anim["samplers"][c["sampler"].get<size_t>()];
+    WeightsChannel w;
+    w.interpolation = sampler.value("interpolation", "LINEAR");
+    w.values_per_key = g["accessors"][sampler["output"].get<size_t>()]["count"].get<size_t>() /
+                       g["accessors"][sampler["input"].get<size_t>()]["count"].get<size_t>();
+    w.targets = g["meshes"][node["mesh"].get<size_t>()]["primitives"][0]["targets"].size();
+    out[node["name"]] = w;
+  }
+  return out;
+}
+
+// Compresses a glTF of morph weights only, decompresses it alone (.gltf) and --into the source (.glb), and checks
+// both outputs against the source at every frame and midpoint (within the precision), their weights channels
+// (LINEAR, keys x targets values) and, with node, the Khronos validator (0 errors) and three.js's
+// morphTargetInfluences against the source's. Returns the worst error of the importer's reading of both outputs.
+double morph_round_trip(const Scratch& s, const std::string& source, double precision, size_t expected_tracks) {
+  const std::string packed = s / "morph.animz", alone = s / "alone.gltf", into = s / "into.glb";
+  Run r = run_animz(s, {"compress", source, "-o", packed, "--quiet"});
+  INFO("compress stderr:\n" << r.err);
+  REQUIRE(r.code == 0);
+  r = run_animz(s, {"decompress", packed, "-o", alone});
+  INFO("decompress stdout:\n" << r.out << "\nstderr:\n" << r.err);
+  REQUIRE(r.code == 0);
+  CHECK(contains(r.out, std::to_string(expected_tracks) + " scalar track(s)"));
+  REQUIRE(run_animz(s, {"decompress", packed, "--into", source, "-o", into}).code == 0);
+
+  const animz::offline::Import imported = animz::offline::import_file(source);
+  REQUIRE(imported.clips.size() == 1);
+  const animz::offline::Clip& clip = imported.clips[0];
+  const float rate = clip.sample_rate;
+  const auto want = weights_at_half_frames(source, rate);
+  REQUIRE(want.size() == expected_tracks);
+  double worst = 0.0;
+  for (const std::string& out : {alone, into}) {
+    INFO(out);
+    const auto got = weights_at_half_frames(out, rate);
+    REQUIRE(got.size() == want.size());
+    for (const auto& [name, values] : want) {
+      INFO("track " << name);
+      REQUIRE(got.count(name) == 1);
+      REQUIRE(got.at(name).size() == values.size());
+      REQUIRE(values.size() == 2 * size_t(clip.frame_count) - 1);  // every frame and midpoint
+      for (size_t i = 0; i < values.size(); ++i) worst = std::max(worst, double(std::fabs(got.at(name)[i] - values[i])));
+    }
+    // glTF's weights channels: LINEAR, one value per target per key, on the node with the targets.
+    const auto channels = weights_channels(gltf_json(out)), source_channels = weights_channels(gltf_json(source));
+    CHECK(channels.size() == source_channels.size());
+    for (const auto& [node, w] : source_channels) {
+      INFO("node " << node);
+      REQUIRE(channels.count(node) == 1);
+      CHECK(channels.at(node).interpolation == "LINEAR");
+      CHECK(channels.at(node).targets == w.targets);
+      CHECK(channels.at(node).values_per_key == w.targets);
+    }
+  }
+  CHECK(worst <= precision * (1.0 + 1e-4));
+
+  const NodeClient client;
+  if (const std::string why = client.missing(); !why.empty()) {
+    std::cout << "animz-skip (the validator and three.js part): " << why << std::endl;
+    return worst;
+  }
+  for (const std::string& out : {alone, into}) {
+    const nlohmann::json report = client.run(s, "validate.mjs", {out});
+    INFO(out << ": " << report.dump());
+    CHECK(report["errors"] == 0);
+  }
+  // three.js plays the source and both outputs: the same morphTargetInfluences within the precision.
+  std::vector<std::string> times;
+  for (uint32_t step = 0; step < 2 * clip.frame_count - 1; ++step)
+    times.push_back(nlohmann::json(clip.start_time + step * 0.5 / rate).dump());
+  auto play = [&](const std::string& file) {
+    std::vector<std::string> args{file, clip.name};
+    args.insert(args.end(), times.begin(), times.end());
+    const nlohmann::json three = client.run(s, "pose.mjs", args);
+    std::map<std::string, std::vector<std::vector<double>>> by_name;  // node name -> weights at each time
+    for (const nlohmann::json& pose : three["poses"])
+      for (const auto& [node, w] : pose["weights"].items()) by_name[three["names"][node]].push_back(w.get<std::vector<double>>());
+    return by_name;
+  };
+  const auto reference = play(source);
+  REQUIRE(reference.size() == weights_channels(gltf_json(source)).size());
+  for (const std::string& out : {alone, into}) {
+    const auto played = play(out);
+    double three_worst = 0.0;
+    for (const auto& [node, steps] : reference) {
+      INFO(out << " node " << node);
+      REQUIRE(played.count(node) == 1);
+      REQUIRE(played.at(node).size() == steps.size());
+      for (size_t i = 0; i < steps.size(); ++i) {
+        REQUIRE(played.at(node)[i].size() == steps[i].size());
+        for (size_t k = 0; k < steps[i].size(); ++k)
+          three_worst = std::max(three_worst, std::fabs(played.at(node)[i][k] - steps[i][k]));
+      }
+    }
+    MESSAGE(out << ": three.js's worst morph weight difference from the source's " << three_worst);
+    CHECK(three_worst <= precision * (1.0 + 1e-4));
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("decompress: AnimatedMorphCube's morph weights back to glTF within 0.001 at every frame and midpoint") {
+  require_file(kMorphCube);
+  Scratch s("morph_cube");
+  const double worst = morph_round_trip(s, kMorphCube, 0.001, 2);
+  MESSAGE("AnimatedMorphCube after compress and decompress: worst weight error " << worst);
+  // The artist's mesh is kept by --into: the cube's 24 vertices and its 2 targets.
+  const nlohmann::json g = gltf_json(s / "into.glb");
+  CHECK(g["meshes"][0]["primitives"][0]["targets"].size() == 2);
+  CHECK(g["accessors"][g["meshes"][0]["primitives"][0]["attributes"]["POSITION"].get<size_t>()]["count"] == 24);
+}
+
+TEST_CASE("decompress: a generated glTF of morph weights (named and unnamed targets, two nodes) round trips") {
+  Scratch s("morph_generated");
+  const std::string source = write_morph_gltf(s, "morph");
+  const animz::offline::Import imported = animz::offline::import_file(source);
+  REQUIRE(imported.clips.size() == 1);
+  std::vector<std::string> names;
+  for (const auto& t : imported.clips[0].scalars) names.push_back(t.name);
+  CHECK(names == std::vector<std::string>{"Face/smile", "Face/frown", "Face/open", "Blink/0"});
+  const double worst = morph_round_trip(s, source, 0.001, 4);
+  MESSAGE("generated morph glTF after compress and decompress: worst weight error " << worst);
+  // Alone, each node's targets are a placeholder mesh named like the node, its target names kept.
+  const nlohmann::json g = gltf_json(s / "alone.gltf");
+  CHECK(g["meshes"][0]["extras"]["targetNames"] == nlohmann::json({"smile", "frown", "open"}));
+  CHECK(!g.contains("skins"));  // no joint, no skin
+}
+
+TEST_CASE("compress: a NaN in a glTF weights channel is one line naming the file, the animation and the channel") {
+  Scratch s("morph_nan");
+  const std::string source = write_morph_gltf(s, "morph_nan", true);
+  const Run r = run_animz(s, {"compress", source, "-o", s / "nan.animz"});
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, "morph_nan.gltf"));
+  CHECK(contains(r.err, "animation 'Talk' channel 0 output"));
+  CHECK(contains(r.err, "NaN"));
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK(!fs::exists(s.dir / "nan.animz"));
 }

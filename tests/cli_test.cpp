@@ -674,6 +674,32 @@ TEST_CASE("--additive-base: the knight's Attack over Idle's first frame; bad bas
     CHECK(std::count(r.err.begin(), r.err.end(), '\n') <= (b.code == 2 ? 2 : 1));
     CHECK_FALSE(fs::exists(s / "bad.animz"));
   }
+
+  // verify --additive-base: the base with the file applied against the base with the raw additive, as compress
+  // measured it; without the base an additive file is refused (its deltas are no pose to compare).
+  r = run_animz(s, {"verify", k, s / "a.animz", "--clip", "Attack", "--additive-base", k + ":Idle@0", "--json", "-"});
+  INFO(r.err);
+  CHECK(r.code == 0);
+  const nlohmann::json v = nlohmann::json::parse(r.out)["files"][0];
+  CHECK(v["additive_base"] == k + ":Idle@0");
+  CHECK(v["max_error_mm"].get<double>() <= 0.1);
+  CHECK(v["max_error_mm"].get<double>() == doctest::Approx(doc["clips"][0]["max_error_mm"].get<double>()).epsilon(0.01));
+  r = run_animz(s, {"verify", k, s / "a.animz", "--clip", "Attack"});
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, "an additive clip: give --additive-base"));
+  // Over a base it was not made from the result is not the clip: the bound breaks (exit 3), it is not hidden.
+  r = run_animz(s, {"verify", k, s / "a.animz", "--clip", "Attack", "--additive-base", k + ":Walk@0"});
+  CHECK(r.code == 3);
+  CHECK(contains(r.out, "additive       over " + k + ":Walk@0"));
+  REQUIRE(run_animz(s, {"compress", k, "--clip", "Attack", "-o", s / "plain.animz", "--quiet"}).code == 0);
+  r = run_animz(s, {"verify", k, s / "plain.animz", "--clip", "Attack", "--additive-base", k + ":Idle@0"});
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, "but the clip is not additive"));
+  r = run_animz(s, {"verify", k, s / "a.animz", "--clip", "Attack", "--additive-base", bvh});
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, "the base has 31 joints, the clip 51"));
+  r = run_animz(s, {"verify", k, s / "a.animz", "--additive-base", k + ":Idle@soon"});
+  CHECK(r.code == 2);
 }
 
 TEST_CASE("the metric record: info names the metric and its figures, compress and verify report both figures") {
@@ -747,4 +773,27 @@ TEST_CASE("scalar tracks: AnimatedMorphCube's morph weights compress, show in in
   const nlohmann::json doc = nlohmann::json::parse(read_text(s / "v.json"));
   REQUIRE(doc["files"][0]["scalar_tracks"].size() == 2);
   for (const auto& t : doc["files"][0]["scalar_tracks"]) CHECK(t["max_error"].get<double>() <= 0.001);
+  // No joint, so no joint block above the tracks.
+  CHECK(!contains(r.out, "max error"));
+  CHECK(!contains(r.out, "joint metric"));
+  CHECK(contains(r.out, "result         bound held"));
+
+  // --scalar-precision: every track, then GLOB=X for those it names (the last match wins), in the file.
+  REQUIRE(run_animz(s, {"compress", cube, "-o", s / "p.animz", "--quiet", "--scalar-precision", "0.01",
+                        "--scalar-precision", "*/1=0.0001"}).code == 0);
+  r = run_animz(s, {"verify", cube, s / "p.animz", "--json", "-"});
+  CHECK(r.code == 0);
+  const nlohmann::json p = nlohmann::json::parse(r.out)["files"][0]["scalar_tracks"];
+  REQUIRE(p.size() == 2);
+  CHECK(p[0]["precision"].get<double>() == doctest::Approx(0.01));
+  CHECK(p[1]["precision"].get<double>() == doctest::Approx(0.0001));
+  CHECK(p[0]["max_error"].get<double>() <= 0.01);
+  CHECK(p[1]["max_error"].get<double>() <= 0.0001);
+  CHECK(fs::file_size(s / "p.animz") != fs::file_size(s / "cube.animz"));
+  for (const char* bad : {"0", "-1", "=0.1", "x", "Face/*=nan"}) {
+    CAPTURE(bad);
+    r = run_animz(s, {"compress", cube, "-o", s / "bad.animz", "--scalar-precision", bad});
+    CHECK(r.code == 2);
+    CHECK(contains(r.err, "--scalar-precision expects"));
+  }
 }

@@ -3,6 +3,8 @@
 // skeleton without changing its poses; default and constant stripping; bad tracks and corrupt records refused.
 #include <animz/compression/compress.h>
 #include <animz/compression/error.h>
+#include <animz/compression/export.h>
+#include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 #include <animz/runtime/checksum.h>
 #include <animz/runtime/detail/header_layout.h>
@@ -11,6 +13,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <unistd.h>
 #include <limits>
 #include <string>
 #include <vector>
@@ -177,5 +181,39 @@ TEST_CASE("bad scalar tracks are refused by name; a corrupt scalar record is Cor
     REQUIRE(ClipView::open(x, tampered) == Status::Ok);  // an optional record: the transforms still open
     ScalarTracks s;
     CHECK(s.init(tampered) == Status::Corrupt);
+  }
+}
+
+TEST_CASE("to_gltf: 1-component scalar tracks beside a skeleton are morph weights that import back; others are left out") {
+  const Clip& walk = clips_of(kKnight).at(4);
+  Clip clip = walk;
+  const std::string joint = clip.skeleton.names.at(3);
+  auto curve = [&](std::string name, uint32_t components, double phase) {
+    ScalarTrack t{std::move(name), components, 0.001f, {}};
+    for (uint32_t f = 0; f < clip.frame_count; ++f)
+      for (uint32_t c = 0; c < components; ++c) t.values.push_back(float(0.5 + 0.5 * std::sin(0.3 * f + phase + c)));
+    return t;
+  };
+  clip.scalars = {curve("Face/smile", 1, 0.0), curve("Face/blink", 1, 1.0), curve("ik", 3, 2.0),
+                  curve("hip_weight", 1, 3.0), curve(joint + "/jaw", 1, 4.0)};
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("animz_scalar_gltf_" + std::to_string(::getpid()) + ".glb")).string();
+  write_file_atomic(path, to_gltf(clip, true));
+  const Import back = import_file(path);
+  std::filesystem::remove(path);
+  REQUIRE(back.clips.size() == 1);
+  const Clip& b = back.clips[0];
+  CHECK(b.skeleton.names == clip.skeleton.names);  // the joints as before, a weights channel beside them
+  CHECK(b.frame_count == clip.frame_count);
+  // Grouped by the name before '/': Face's two targets, the joint's own (its node holds the mesh), and a track
+  // without a node in a node "scalars". The 3-component track has no glTF form.
+  std::vector<std::string> names;
+  for (const ScalarTrack& t : b.scalars) names.push_back(t.name);
+  CHECK(names == std::vector<std::string>{"Face/smile", "Face/blink", "scalars/hip_weight", joint + "/jaw"});
+  for (const ScalarTrack& t : b.scalars) {
+    const std::string want = t.name.rfind("scalars/", 0) == 0 ? t.name.substr(8) : t.name;
+    const auto it = std::find_if(clip.scalars.begin(), clip.scalars.end(), [&](const ScalarTrack& x) { return x.name == want; });
+    REQUIRE(it != clip.scalars.end());
+    CHECK(t.values == it->values);  // keyed at every frame: the same floats back
   }
 }

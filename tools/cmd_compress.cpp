@@ -43,6 +43,8 @@ struct Options {
   ErrorOptions error;
   ImportOptions import;
   CompressSettings settings;
+  // --scalar-precision [GLOB=]X, in order: the last one whose GLOB matches a track's name sets its precision.
+  std::vector<std::pair<std::string, float>> scalar_precision;
   uint32_t jobs = 0;
   bool page_aligned = false, no_skeleton = false, quiet = false, verbose = false, dry_run = false;
 };
@@ -53,57 +55,6 @@ struct Job {
   uint32_t clip = 0;
   std::string output;
 };
-
-// --additive-base FILE[:CLIP[@TIME]]: the pose every clip is stored relative to (docs/additive.md).
-struct AdditiveBase {
-  std::string spec;               // as given, for messages
-  Skeleton skeleton;
-  std::vector<Transform> pose;    // empty without --additive-base
-};
-
-// Splits FILE[:CLIP[@TIME]] (also FILE@TIME): a path that exists is a FILE whatever it holds. Throws UsageError
-// for a TIME that is not a number.
-void split_base(const std::string& spec, std::string& file, std::string& clip, std::optional<double>& time) {
-  std::string s = spec;
-  const size_t at = s.rfind('@'), colon = s.rfind(':');
-  if (!fs::exists(s) && at != std::string::npos && (colon == std::string::npos || at > colon)) {
-    const std::string t = s.substr(at + 1);
-    char* end = nullptr;
-    const double v = std::strtod(t.c_str(), &end);
-    if (t.empty() || end != t.c_str() + t.size() || !std::isfinite(v))
-      throw UsageError("--additive-base " + spec + ": '" + t + "' after '@' is not a time in seconds");
-    time = v;
-    s.resize(at);
-  }
-  file = s;
-  if (const size_t c = s.rfind(':'); !fs::exists(s) && c != std::string::npos) file = s.substr(0, c), clip = s.substr(c + 1);
-}
-
-// Imports the base and samples its pose. Throws Error naming the spec.
-AdditiveBase load_base(const std::string& spec, const ImportOptions& options) {
-  AdditiveBase base;
-  base.spec = spec;
-  std::string file, name;
-  std::optional<double> time;
-  split_base(spec, file, name, time);
-  const Import imported = import_file(file, options);
-  std::string names;
-  for (const Clip& c : imported.clips) names += (names.empty() ? "" : ", ") + c.name;
-  const Clip* clip = nullptr;
-  for (const Clip& c : imported.clips)
-    if (name.empty() ? imported.clips.size() == 1 : c.name == name) clip = &c;
-  if (!clip && name.empty())
-    throw Error(spec + ": the file has " + std::to_string(imported.clips.size()) + " clips (" + names +
-                "): name one as FILE:CLIP");
-  if (!clip) throw Error(spec + ": no clip named '" + name + "' (the file has " + names + ")");
-  const double t = time.value_or(0.0);
-  if (t < 0.0 || t > double(clip->duration()) + 0.5 / double(clip->sample_rate))
-    throw Error(spec + ": " + fixed(t, 4) + " s is outside the clip '" + clip->name + "' (0 to " +
-                fixed(clip->duration(), 4) + " s)");
-  base.skeleton = clip->skeleton;
-  base.pose = base_pose(*clip, t, spec);
-  return base;
-}
 
 struct Plan {
   std::vector<std::string> files;
@@ -199,6 +150,18 @@ Parser make_parser(Options& o) {
          "store every clip as an additive clip relative to the pose of CLIP (the file's only clip if not named) at\n"
          "TIME seconds from its first frame (default 0); the error bound holds for that base with the clip applied",
          &o.additive_base);
+  p.option("--scalar-precision", "[GLOB=]X",
+           "the largest error of the scalar tracks (morph weights: default 0.001), in each track's own units; with\n"
+           "GLOB only the tracks so named ('Face/*=0.0005'); repeatable, the last match wins",
+           [&o](const std::string& v) {
+             const size_t eq = v.rfind('=');
+             const std::string glob = eq == std::string::npos ? "" : v.substr(0, eq);
+             if (eq != std::string::npos && glob.empty())
+               throw UsageError("--scalar-precision expects X or GLOB=X, got '" + v + "'");
+             const float x = Parser::number_of<float>("--scalar-precision", "a precision in the track's units",
+                                                      eq == std::string::npos ? v : v.substr(eq + 1), Positive);
+             o.scalar_precision.emplace_back(glob, x);
+           });
   p.number("--block-frames", "N", "a whole number", "frames per block, 1 to 32 (default 0: 16, or fewer blocks for a short clip when smaller)",
            &o.settings.block_frames, NonNegative);
   p.flag("--page-aligned", "start every block on a 4 KiB page (memory mapping, streaming)", &o.page_aligned);
@@ -274,6 +237,9 @@ std::vector<Result> run(const Options& o, Plan& plan, TaskPool& pool, Progress& 
     r.raw = clip.raw_bytes();
     try {
       o.error.apply(clip);
+      for (ScalarTrack& t : clip.scalars)
+        for (const auto& [glob, precision] : o.scalar_precision)
+          if (glob.empty() || clip_selected(t.name, {glob})) t.precision = precision;
       // The skinned mesh (--mesh FILE's, else the source's own) is what the error metric bounds (issue 10).
       CompressSettings clip_settings = settings;
       const std::optional<SkinnedMesh> mesh = o.error.mesh_for(clip, plan.imports[job.file], plan.files[job.file]);
@@ -358,7 +324,7 @@ int cmd_compress(std::span<const std::string> args) {
   AdditiveBase base;
   try {
     o.error.load_mesh();
-    if (!o.additive_base.empty()) base = load_base(o.additive_base, o.import);
+    if (!o.additive_base.empty()) base = load_additive_base(o.additive_base, o.import);
   } catch (const UsageError& e) {
     return p.usage_error(e.what());
   } catch (const Error& e) {

@@ -105,7 +105,7 @@ Clip decode(const Options& o, const std::string& path, const Import* into) {
     if (skeleton_hash(names, skeleton.parents, skeleton.rest) != v.skeleton_hash())
       std::cerr << "animz decompress: warning: the skeleton of " << o.skeleton_source << " is not the one "
                 << file->path << " was compressed for (skeleton hash differs)\n";
-  } else if (v.has_skeleton()) {
+  } else if (v.has_skeleton() || v.joint_count() == 0) {  // a clip of scalar tracks only has no joint to name
     skeleton = embedded_skeleton(v);
   } else if (into) {
     skeleton = into->clips[size_t(source_clip)].skeleton;
@@ -122,8 +122,20 @@ Clip decode(const Options& o, const std::string& path, const Import* into) {
   return clip;
 }
 
+// Scalar tracks the format of ext cannot hold, noted on stderr: glTF holds 1-component ones as morph weights.
+void note_unwritten(const Clip& clip, const std::string& target, const std::string& ext) {
+  const bool gltf = ext == ".glb" || ext == ".gltf";
+  for (const ScalarTrack& t : clip.scalars)
+    if (!gltf || t.components > 1)
+      std::cerr << "animz decompress: note: " << target << ": scalar track '" << t.name << "' ("
+                << t.components << " component(s)) is not written: "
+                << (gltf ? "glTF has morph weights of one component only" : "only glTF output holds scalar tracks")
+                << "\n";
+}
+
 // Writes one decoded clip on its own in the format of ext.
 void write_alone(const Clip& clip, const std::string& target, const std::string& ext) {
+  note_unwritten(clip, target, ext);
   if (target != "-") return export_file(clip, target);
   if (ext == ".glb" || ext == ".gltf") return write_bytes(target, to_gltf(clip, ext == ".glb"));
   write_output("-", to_acl_sjson(clip));
@@ -132,6 +144,7 @@ void write_alone(const Clip& clip, const std::string& target, const std::string&
 std::string describe(const Clip& clip) {
   std::ostringstream s;
   s << clip.joint_count() << " joints, " << clip.frame_count << " frames at " << clip.sample_rate << " Hz";
+  if (!clip.scalars.empty()) s << ", " << clip.scalars.size() << " scalar track(s)";
   return s.str();
 }
 

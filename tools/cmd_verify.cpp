@@ -1,8 +1,10 @@
 // animz verify: measures a compressed file against the clip it was made from, with the project's error metric
 // at every frame and halfway between frames, as a player would interpolate them.
+#include <animz/compression/additive.h>
 #include <animz/compression/error.h>
 #include <animz/compression/metric.h>
 #include <animz/compression/import.h>
+#include <animz/runtime/additive.h>
 #include <animz/runtime/clip_sampler.h>
 #include <animz/runtime/scalar_tracks.h>
 
@@ -52,6 +54,8 @@ struct Options {
   std::vector<std::string> clips;
   std::string json;
   bool timeline = false;  // --timeline: the error at every time measured, in the JSON
+  std::string additive_base;  // --additive-base FILE[:CLIP[@TIME]]
+  AdditiveBase base;
   ErrorOptions error;
   ImportOptions import;
 };
@@ -61,7 +65,7 @@ struct Verdict {
   std::string file, clip;
   uint32_t joints = 0, frames = 0;
   float sample_rate = 0.0f;
-  std::string bound;
+  std::string bound, additive_base;  // additive_base: the spec an additive FILE was measured over
   ErrorReport report;
   std::string worst_joint, where, mesh_joint;
   // ACL's joint metric (the clip's shells), whatever metric the bound is measured with (issue 10's two figures).
@@ -163,6 +167,22 @@ Verdict verify_one(const Options& o, SourceCache& sources, const std::string& pa
                 std::to_string(raw.frame_count) + " frames, " + file->path + " has " + std::to_string(v.joint_count()) +
                 " and " + std::to_string(v.frame_count()));
   o.error.apply(raw);
+  // An additive clip is measured where it is seen, as compress measured it: the base with the decoded clip
+  // applied, against the base with the raw additive applied (docs/additive.md).
+  const std::span<const Transform> base = o.base.pose;
+  if (v.additive() && base.empty())
+    throw Error(file->path + ": an additive clip: give --additive-base FILE[:CLIP[@TIME]], the base it was made from");
+  if (!v.additive() && !base.empty())
+    throw Error(file->path + ": --additive-base " + o.base.spec + " was given, but the clip is not additive");
+  if (!base.empty()) {
+    check_same_skeleton(raw.skeleton, o.base.skeleton, o.base.spec);
+    const Clip additive = make_additive(raw, base, o.base.spec);
+    for (uint32_t f = 0; f < raw.frame_count; ++f) {
+      const std::span<Transform> frame(&raw.at(f, 0), raw.joint_count());
+      if (AdditiveJob{base, std::span(&additive.at(f, 0), raw.joint_count()), 1.0f, frame}.run() != Status::Ok)
+        throw Error(o.base.spec + ": the additive base cannot be applied to clip '" + raw.name + "'");
+    }
+  }
   // Joint j of the file is joint to_raw[j] of the source: the same name when the file has names for all.
   const uint32_t n = v.joint_count();
   std::vector<uint32_t> to_raw(n);
@@ -199,6 +219,8 @@ Verdict verify_one(const Options& o, SourceCache& sources, const std::string& pa
     if (const Status s = sampler.sample(t, Looping::Clamp, Rounding::None, pose); s != Status::Ok)
       throw Error(file->path + ": at " + fixed(t, 4) + " s: " + describe(s));
     for (uint32_t j = 0; j < n; ++j) out[to_raw[j]] = pose[j];
+    if (!base.empty() && AdditiveJob{base, std::span(out, n), 1.0f, std::span(out, n)}.run() != Status::Ok)
+      throw Error(o.base.spec + ": the additive base cannot be applied to " + file->path);
   };
   const auto start = std::chrono::steady_clock::now();
   Verdict out;
@@ -226,16 +248,32 @@ Verdict verify_one(const Options& o, SourceCache& sources, const std::string& pa
   out.frames = raw.frame_count;
   out.sample_rate = raw.sample_rate;
   out.bound = n > 0 ? describe_bound(raw) : "no joint";
+  out.additive_base = o.base.spec;
   out.worst_joint = n > 0 ? raw.skeleton.names[r.worst_joint] : "-";
   out.seconds = seconds;
   return out;
+}
+
+// The per-track lines, the time and the result: the end of every file's text.
+void print_scalars(const Verdict& d) {
+  for (const Verdict::Scalar& x : d.scalars)
+    std::printf("  scalar track   '%s': max %.6g at t = %.4f s (precision %.6g)%s\n", x.name.c_str(), x.max, x.worst_time,
+                double(x.precision), x.max <= double(x.precision) * (1.0 + 1e-6) ? "" : " BROKEN");
+  std::printf("  measured in    %.3f s\n", d.seconds);
+  std::printf("  result         %s\n", d.held() ? "bound held" : "BOUND BROKEN");
 }
 
 void print_text(const Verdict& d, const std::string& source) {
   const ErrorReport& r = d.report;
   std::printf("%s against %s (clip '%s': %u joints, %u frames at %g Hz; every frame and midpoint)\n", d.file.c_str(),
               source.c_str(), d.clip.c_str(), d.joints, d.frames, double(d.sample_rate));
+  if (d.joints == 0) {  // a clip of scalar tracks only: no joint, so no joint figures to print
+    print_scalars(d);
+    return;
+  }
   std::printf("  bound          %s\n", d.bound.c_str());
+  if (!d.additive_base.empty())
+    std::printf("  additive       over %s (the base with the clip applied, at weight 1)\n", d.additive_base.c_str());
   std::printf("  max error      %.5f mm\n", r.max * 1000.0);
   std::printf("  worst          joint '%s', t = %.4f s, %s\n", d.worst_joint.c_str(), r.worst_time, d.where.c_str());
   std::printf("  metric         %s\n", metric_name(r.metric));
@@ -247,11 +285,7 @@ void print_text(const Verdict& d, const std::string& source) {
   std::printf("  p99            %.5f mm\n", r.p99 * 1000.0);
   std::printf("  within bound   %.3f%% of %llu joint-samples\n", r.pct_within,
               static_cast<unsigned long long>(r.joint_samples));
-  for (const Verdict::Scalar& x : d.scalars)
-    std::printf("  scalar track   '%s': max %.6g at t = %.4f s (precision %.6g)%s\n", x.name.c_str(), x.max, x.worst_time,
-                double(x.precision), x.max <= double(x.precision) * (1.0 + 1e-6) ? "" : " BROKEN");
-  std::printf("  measured in    %.3f s\n", d.seconds);
-  std::printf("  result         %s\n", d.held() ? "bound held" : "BOUND BROKEN");
+  print_scalars(d);
 }
 
 nlohmann::ordered_json scalars_json(const Verdict& d) {
@@ -269,6 +303,7 @@ nlohmann::ordered_json to_json(const Verdict& d, bool timeline) {
           {"frames", d.frames},
           {"sample_rate_hz", d.sample_rate},
           {"bound", d.bound},
+          {"additive_base", d.additive_base.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(d.additive_base)},
           {"max_error_mm", r.max * 1000.0},
           {"p99_error_mm", r.p99 * 1000.0},
           {"worst_joint", d.worst_joint},
@@ -316,9 +351,15 @@ int cmd_verify(std::span<const std::string> args) {
            &o.import.bvh_unit, Positive);
   p.text("--json", "OUT", "write the results as JSON to OUT ('-': stdout, instead of the text)", &o.json);
   p.flag("--timeline", "with --json: each file's largest joint error at every frame and midpoint", &o.timeline);
+  p.text("--additive-base", "FILE[:CLIP[@TIME]]",
+         "the base an additive FILE was made from (as compress --additive-base): measures the base with FILE applied",
+         &o.additive_base);
   if (auto code = p.parse(args)) return *code;
   try {
     o.error.load_mesh();
+    if (!o.additive_base.empty()) o.base = load_additive_base(o.additive_base, o.import);
+  } catch (const UsageError& e) {
+    return p.usage_error(e.what());
   } catch (const Error& e) {
     std::cerr << "animz verify: " << e.what() << "\n";
     return kExitFailure;

@@ -1,11 +1,14 @@
 #include "toolkit.h"
 
+#include <animz/compression/additive.h>
 #include <animz/compression/compress.h>
 #include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 #include <animz/runtime/clip_sampler.h>
+#include <animz/runtime/scalar_tracks.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <iostream>
 #include <cstdio>
@@ -58,6 +61,24 @@ Clip decode_clip(const AnimzFile& file, const Skeleton& skeleton) {
     if (const Status s = sampler.sample(double(f) / view.sample_rate(), Looping::Clamp, Rounding::Nearest, pose);
         s != Status::Ok)
       throw Error(file.path + ": frame " + std::to_string(f) + ": " + describe(s));
+  }
+  ScalarTracks tracks;
+  if (const Status s = tracks.init(view); s != Status::Ok) throw Error(file.path + ": scalar tracks: " + describe(s));
+  for (uint32_t i = 0; i < tracks.track_count(); ++i) {
+    const ScalarTrackInfo& t = tracks.track(i);
+    clip.scalars.push_back({std::string(t.name), t.components, t.precision, {}});
+    clip.scalars.back().values.reserve(size_t(clip.frame_count) * t.components);
+  }
+  std::vector<float> values(tracks.value_count());
+  for (uint32_t f = 0; f < clip.frame_count && !values.empty(); ++f) {
+    if (const Status s = tracks.sample(double(f) / view.sample_rate(), Looping::Clamp, Rounding::Nearest, values);
+        s != Status::Ok)
+      throw Error(file.path + ": scalar tracks at frame " + std::to_string(f) + ": " + describe(s));
+    for (uint32_t i = 0; i < tracks.track_count(); ++i) {
+      const ScalarTrackInfo& t = tracks.track(i);
+      clip.scalars[i].values.insert(clip.scalars[i].values.end(), values.begin() + t.first,
+                                    values.begin() + t.first + t.components);
+    }
   }
   return clip;
 }
@@ -157,6 +178,53 @@ void ErrorOptions::apply(Clip& clip) const {
     else if (shell_mm > 0.0f)
       e.shell_distance = shell_mm * 0.001f;
   }
+}
+
+// Splits FILE[:CLIP[@TIME]] (also FILE@TIME): a path that exists is a FILE whatever it holds. Throws UsageError
+// for a TIME that is not a number.
+namespace {
+
+void split_base(const std::string& spec, std::string& file, std::string& clip, std::optional<double>& time) {
+  std::string s = spec;
+  const size_t at = s.rfind('@'), colon = s.rfind(':');
+  if (!std::filesystem::exists(s) && at != std::string::npos && (colon == std::string::npos || at > colon)) {
+    const std::string t = s.substr(at + 1);
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || end != t.c_str() + t.size() || !std::isfinite(v))
+      throw UsageError("--additive-base " + spec + ": '" + t + "' after '@' is not a time in seconds");
+    time = v;
+    s.resize(at);
+  }
+  file = s;
+  if (const size_t c = s.rfind(':'); !std::filesystem::exists(s) && c != std::string::npos) file = s.substr(0, c), clip = s.substr(c + 1);
+}
+
+}  // namespace
+
+AdditiveBase load_additive_base(const std::string& spec, const ImportOptions& options) {
+  AdditiveBase base;
+  base.spec = spec;
+  std::string file, name;
+  std::optional<double> time;
+  split_base(spec, file, name, time);
+  const Import imported = import_file(file, options);
+  std::string names;
+  for (const Clip& c : imported.clips) names += (names.empty() ? "" : ", ") + c.name;
+  const Clip* clip = nullptr;
+  for (const Clip& c : imported.clips)
+    if (name.empty() ? imported.clips.size() == 1 : c.name == name) clip = &c;
+  if (!clip && name.empty())
+    throw Error(spec + ": the file has " + std::to_string(imported.clips.size()) + " clips (" + names +
+                "): name one as FILE:CLIP");
+  if (!clip) throw Error(spec + ": no clip named '" + name + "' (the file has " + names + ")");
+  const double t = time.value_or(0.0);
+  if (t < 0.0 || t > double(clip->duration()) + 0.5 / double(clip->sample_rate))
+    throw Error(spec + ": " + fixed(t, 4) + " s is outside the clip '" + clip->name + "' (0 to " +
+                fixed(clip->duration(), 4) + " s)");
+  base.skeleton = clip->skeleton;
+  base.pose = base_pose(*clip, t, spec);
+  return base;
 }
 
 int usage_error(const std::string& command, const std::string& message) {

@@ -38,7 +38,8 @@ std::unique_ptr<AnimzFile> open_animz(const std::string& path);
 Skeleton embedded_skeleton(const ClipView& view);
 
 // Every frame of the file decoded (block checksums verified) into a Clip with the given skeleton, whose rest
-// pose fills the sub-tracks the file leaves at rest. joint_error is the default (3 cm shell, 0.1 mm).
+// pose fills the sub-tracks the file leaves at rest, and its scalar tracks at every frame (with their precision).
+// joint_error is the default (3 cm shell, 0.1 mm).
 // Throws Error naming the file and frame on a decoding failure.
 Clip decode_clip(const AnimzFile& file, const Skeleton& skeleton);
 
@@ -80,6 +81,19 @@ struct ErrorOptions {
   // The metric --metric names (auto: mesh with a mesh, else joint). Throws Error for mesh without one.
   MetricKind kind(bool have_mesh, const std::string& source_path) const;
 };
+
+// --additive-base FILE[:CLIP[@TIME]]: the pose every clip is stored relative to (docs/additive.md).
+struct AdditiveBase {
+  std::string spec;               // as given, for messages
+  Skeleton skeleton;
+  std::vector<Transform> pose;    // empty without --additive-base
+};
+
+// Imports FILE of the spec FILE[:CLIP[@TIME]] (also FILE@TIME; a path that exists is a FILE whatever it holds)
+// and samples the pose of CLIP (the file's only clip if not named) at TIME seconds from its first frame (default
+// 0). Throws UsageError for a TIME that is not a number, Error naming the spec for an unknown clip, a file of
+// several clips with none named or a time outside the clip.
+AdditiveBase load_additive_base(const std::string& spec, const ImportOptions& options);
 
 // Prints "animz CMD: message" and the --help hint like Parser does, and returns the usage exit code (2).
 int usage_error(const std::string& command, const std::string& message);

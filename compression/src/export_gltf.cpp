@@ -63,6 +63,68 @@ Mat4 affine_inverse(const Mat4& m) {
   return r;
 }
 
+// The 1-component scalar tracks as morph target weights (the importer's reading backwards): the tracks named
+// "<node>/<target>" become the targets of a placeholder mesh on that node (the joint of that name, else a new
+// root node), whose weights channel the animation keys at every frame. The mesh is one triangle whose targets
+// do not move it: the clip does not hold the real mesh (decompress --into SOURCE writes the artist's own).
+void morph_weights(const Clip& clip, tinygltf::Model& m, tinygltf::Scene& scene, tinygltf::Animation& anim, int input) {
+  std::vector<std::pair<std::string, std::vector<const ScalarTrack*>>> nodes;  // in the order of first appearance
+  for (const ScalarTrack& t : clip.scalars) {
+    if (t.components != 1) continue;  // no glTF form (export.h)
+    const size_t slash = t.name.find('/');
+    const std::string node = slash == std::string::npos ? "scalars" : t.name.substr(0, slash);
+    auto it = std::find_if(nodes.begin(), nodes.end(), [&](const auto& n) { return n.first == node; });
+    if (it == nodes.end()) it = nodes.insert(nodes.end(), {node, {}});
+    it->second.push_back(&t);
+  }
+  if (nodes.empty()) return;
+  const int positions = gltf::add_accessor(m, 0, {0, 0, 0, 1, 0, 0, 0, 1, 0}, TINYGLTF_TYPE_VEC3, 3, false);
+  m.accessors[size_t(positions)].minValues = {0, 0, 0};
+  m.accessors[size_t(positions)].maxValues = {1, 1, 0};
+  const int still = gltf::add_accessor(m, 0, std::vector<float>(9, 0.0f), TINYGLTF_TYPE_VEC3, 3, false);
+  m.accessors[size_t(still)].minValues = {0, 0, 0};
+  m.accessors[size_t(still)].maxValues = {0, 0, 0};
+  for (int a : {positions, still}) m.bufferViews[size_t(m.accessors[size_t(a)].bufferView)].target = TINYGLTF_TARGET_ARRAY_BUFFER;
+  for (const auto& [name, tracks] : nodes) {
+    tinygltf::Mesh mesh;
+    mesh.name = name;
+    tinygltf::Primitive p;
+    p.attributes["POSITION"] = positions;
+    p.mode = TINYGLTF_MODE_TRIANGLES;
+    std::vector<tinygltf::Value> target_names;
+    for (const ScalarTrack* t : tracks) {
+      p.targets.push_back({{"POSITION", still}});
+      const size_t slash = t->name.find('/');
+      target_names.emplace_back(slash == std::string::npos ? t->name : t->name.substr(slash + 1));
+    }
+    mesh.primitives.push_back(p);
+    mesh.weights.assign(tracks.size(), 0.0);
+    mesh.extras = tinygltf::Value(tinygltf::Value::Object{{"targetNames", tinygltf::Value(target_names)}});
+    m.meshes.push_back(mesh);
+    int node = clip.skeleton.find(name);
+    if (node < 0) {
+      tinygltf::Node added;
+      added.name = name;
+      m.nodes.push_back(added);
+      node = int(m.nodes.size() - 1);
+      scene.nodes.push_back(node);
+    }
+    m.nodes[size_t(node)].mesh = int(m.meshes.size() - 1);
+
+    tinygltf::AnimationSampler sampler;
+    sampler.input = input;
+    sampler.output = gltf::add_accessor(m, 0, gltf::weight_values(tracks, clip.frame_count), TINYGLTF_TYPE_SCALAR,
+                                        size_t(clip.frame_count) * tracks.size());
+    sampler.interpolation = "LINEAR";
+    anim.samplers.push_back(sampler);
+    tinygltf::AnimationChannel c;
+    c.sampler = int(anim.samplers.size() - 1);
+    c.target_node = node;
+    c.target_path = "weights";
+    anim.channels.push_back(c);
+  }
+}
+
 }  // namespace
 
 namespace gltf {
@@ -92,6 +154,14 @@ std::vector<float> key_values(const Clip& clip, uint32_t joint, Path path) {
       out.insert(out.end(), {v.x, v.y, v.z});
     }
   }
+  return out;
+}
+
+std::vector<float> weight_values(const std::vector<const ScalarTrack*>& tracks, uint32_t frame_count) {
+  std::vector<float> out;
+  out.reserve(size_t(frame_count) * tracks.size());
+  for (uint32_t f = 0; f < frame_count; ++f)
+    for (const ScalarTrack* t : tracks) out.push_back(t->values[f]);
   return out;
 }
 
@@ -152,19 +222,21 @@ std::vector<std::byte> to_gltf(const Clip& clip, bool binary) {
       object[j] = multiply(object[size_t(s.parents[j])], local);
     }
   }
-  m.scenes.push_back(scene);
+  m.scenes.push_back(scene);  // again below, with the morph weights' nodes
   m.defaultScene = 0;
 
-  std::vector<float> inverse_bind;
-  inverse_bind.reserve(size_t(n) * 16);
-  for (uint32_t j = 0; j < n; ++j)
-    for (double v : affine_inverse(object[j])) inverse_bind.push_back(float(v));
-  tinygltf::Skin skin;
-  skin.name = "skeleton";
-  skin.inverseBindMatrices = gltf::add_accessor(m, 0, inverse_bind, TINYGLTF_TYPE_MAT4, n);
-  skin.skeleton = scene.nodes.size() == 1 ? scene.nodes[0] : -1;
-  for (uint32_t j = 0; j < n; ++j) skin.joints.push_back(int(j));
-  m.skins.push_back(skin);
+  if (n > 0) {  // glTF has no skin of no joint: a clip of scalar tracks only has none
+    std::vector<float> inverse_bind;
+    inverse_bind.reserve(size_t(n) * 16);
+    for (uint32_t j = 0; j < n; ++j)
+      for (double v : affine_inverse(object[j])) inverse_bind.push_back(float(v));
+    tinygltf::Skin skin;
+    skin.name = "skeleton";
+    skin.inverseBindMatrices = gltf::add_accessor(m, 0, inverse_bind, TINYGLTF_TYPE_MAT4, n);
+    skin.skeleton = scene.nodes.size() == 1 ? scene.nodes[0] : -1;
+    for (uint32_t j = 0; j < n; ++j) skin.joints.push_back(int(j));
+    m.skins.push_back(skin);
+  }
 
   const int input = gltf::add_accessor(m, 0, gltf::key_times(clip), TINYGLTF_TYPE_SCALAR, clip.frame_count, true);
 
@@ -187,6 +259,8 @@ std::vector<std::byte> to_gltf(const Clip& clip, bool binary) {
     channel(j, "translation", gltf::Path::Translation, TINYGLTF_TYPE_VEC3);
     channel(j, "scale", gltf::Path::Scale, TINYGLTF_TYPE_VEC3);
   }
+  morph_weights(clip, m, scene, anim, input);
+  m.scenes[0] = scene;
   m.animations.push_back(anim);
 
   std::ostringstream stream;

@@ -52,17 +52,48 @@ std::vector<int> accessor_uses(const tinygltf::Model& m) {
   return uses;
 }
 
-// Replaces animation `anim` by `clip`: every channel that moves a joint of the clip's skeleton gets a sampler
-// keyed at each of the clip's frames (LINEAR, or STEP where the source stepped); other channels (morph weights,
-// nodes outside the skeleton) keep their samplers. The animation keeps its name, extras and channel order.
+// The clip's scalar tracks for the morph targets of a node, by the importer's names, or none unless the clip has
+// a 1-component track for every target.
+std::vector<const ScalarTrack*> morph_tracks_of(const tinygltf::Model& m, int node, const Clip& clip) {
+  std::vector<const ScalarTrack*> out;
+  for (const std::string& name : gltf::morph_track_names(m, node)) {
+    const auto it = std::find_if(clip.scalars.begin(), clip.scalars.end(),
+                                 [&](const ScalarTrack& t) { return t.name == name && t.components == 1; });
+    if (it == clip.scalars.end()) return {};
+    out.push_back(&*it);
+  }
+  return out;
+}
+
+// Replaces animation `anim` by `clip`: every channel that moves a joint of the clip's skeleton, and every morph
+// weights channel whose targets are the clip's scalar tracks, gets a sampler keyed at each of the clip's frames
+// (LINEAR, or STEP where the source stepped); other channels (nodes outside the skeleton, weights of a clip
+// compressed without them) keep their samplers. The animation keeps its name, extras and channel order.
 void replace_animation(tinygltf::Model& m, tinygltf::Animation& anim, const Clip& clip,
                        const std::vector<int32_t>& joint_of_node, int staging) {
   const int input = gltf::add_accessor(m, staging, gltf::key_times(clip), TINYGLTF_TYPE_SCALAR, clip.frame_count, true);
   std::vector<tinygltf::AnimationSampler> samplers;
   std::vector<int> kept(anim.samplers.size(), -1);  // old sampler -> new index, for channels that keep theirs
   std::map<std::pair<int32_t, int>, int> written;   // (joint, path) -> new sampler: one set of keys each
+  std::map<int, int> written_weights;               // node -> new sampler
   for (tinygltf::AnimationChannel& ch : anim.channels) {
     const bool known = ch.sampler >= 0 && size_t(ch.sampler) < anim.samplers.size();
+    if (known && ch.target_path == "weights") {
+      const std::vector<const ScalarTrack*> tracks = morph_tracks_of(m, ch.target_node, clip);
+      if (!tracks.empty()) {
+        auto [it, fresh] = written_weights.emplace(ch.target_node, int(samplers.size()));
+        if (fresh) {
+          tinygltf::AnimationSampler s;
+          s.input = input;
+          s.output = gltf::add_accessor(m, staging, gltf::weight_values(tracks, clip.frame_count), TINYGLTF_TYPE_SCALAR,
+                                        size_t(clip.frame_count) * tracks.size());
+          s.interpolation = anim.samplers[size_t(ch.sampler)].interpolation == "STEP" ? "STEP" : "LINEAR";
+          samplers.push_back(s);
+        }
+        ch.sampler = it->second;
+        continue;
+      }
+    }
     const int32_t joint =
         ch.target_node >= 0 && size_t(ch.target_node) < joint_of_node.size() ? joint_of_node[size_t(ch.target_node)] : -1;
     const int path = ch.target_path == "translation" ? 0 : ch.target_path == "rotation" ? 1 : ch.target_path == "scale" ? 2 : -1;

@@ -29,6 +29,11 @@ Loaded load(const std::string& path, const ImportOptions& options, bool keep_ima
 // import_gltf's clips, mesh and notes from a loaded model (Import::joint_nodes included). Throws Error.
 Import import_model(const std::string& path, const Loaded& loaded, const ImportOptions& options);
 
+// The scalar tracks the importer makes of a node's morph targets (its mesh's first primitive's), one per target:
+// "<node>/<target name>" from the mesh's extras.targetNames when present, else "<node>/<index>" (an unnamed node
+// is "node_<index>"). Empty when the node has no mesh or no morph targets. The writers find a node's tracks by it.
+std::vector<std::string> morph_track_names(const tinygltf::Model& m, int node);
+
 enum class Path { Translation, Rotation, Scale };
 
 // The key times of a clip written to glTF: start_time + f / sample_rate, on the source's timeline.
@@ -36,6 +41,10 @@ std::vector<float> key_times(const Clip& clip);
 // One joint's values at every frame: xyzw rotations kept in one hemisphere from key to key (glTF's slerp need
 // not take the short way), or xyz translations or scales.
 std::vector<float> key_values(const Clip& clip, uint32_t joint, Path path);
+
+// The keys of a weights channel: at each frame, the value of each track in turn (glTF's count = keys x targets).
+// The tracks have one component each.
+std::vector<float> weight_values(const std::vector<const ScalarTrack*>& tracks, uint32_t frame_count);
 
 // Appends values to buffer `buffer` as a new buffer view (4-byte aligned) and returns a FLOAT accessor over it;
 // min_max sets the accessor's min and max (glTF requires them on animation inputs).

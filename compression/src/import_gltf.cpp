@@ -721,35 +721,22 @@ class Importer {
   }
 
   // Morph targets of a node's mesh (its first primitive's), 0 without a mesh.
-  size_t morph_targets(int node) const {
-    const int mesh = m_.nodes[size_t(node)].mesh;
-    if (mesh < 0 || size_t(mesh) >= m_.meshes.size() || m_.meshes[size_t(mesh)].primitives.empty()) return 0;
-    return m_.meshes[size_t(mesh)].primitives[0].targets.size();
-  }
+  size_t morph_targets(int node) const { return gltf::morph_track_names(m_, node).size(); }
 
-  // Adds one 1-component scalar track per morph target of the node's mesh to the clip, named
-  // "<node>/<target name>" from the mesh's extras.targetNames when present, else "<node>/<index>". Returns the
-  // first track's index, or -1 (noted) when the node has no morph targets.
+  // Adds one 1-component scalar track per morph target of the node's mesh to the clip (gltf::morph_track_names).
+  // Returns the first track's index, or -1 (noted) when the node has no morph targets.
   int32_t morph_tracks(int node, const std::string& where, Clip& clip) {
-    const size_t targets = morph_targets(node);
-    if (targets == 0) {
+    const std::vector<std::string> names = gltf::morph_track_names(m_, node);
+    if (names.empty()) {
       note(where + " is a morph target weight channel of " + node_label(node) + ", which has no morph targets: ignored");
       return -1;
     }
-    const tinygltf::Mesh& mesh = m_.meshes[size_t(m_.nodes[size_t(node)].mesh)];
-    const tinygltf::Value& names = mesh.extras.Has("targetNames") ? mesh.extras.Get("targetNames") : tinygltf::Value();
-    const std::string& given = m_.nodes[size_t(node)].name;
-    const std::string prefix = given.empty() ? "node_" + std::to_string(node) : given;
-    auto target_name = [&](size_t i) {
-      const bool named = names.IsArray() && i < names.ArrayLen() && names.Get(int(i)).IsString();
-      return prefix + "/" + (named ? names.Get(int(i)).Get<std::string>() : std::to_string(i));
-    };
     for (size_t k = 0; k < clip.scalars.size(); ++k)  // a second channel of the same node: the same tracks
-      if (clip.scalars[k].name == target_name(0)) return int32_t(k);
+      if (clip.scalars[k].name == names[0]) return int32_t(k);
     const int32_t first = int32_t(clip.scalars.size());
-    for (size_t i = 0; i < targets; ++i) {
+    for (const std::string& name : names) {
       ScalarTrack t;
-      t.name = target_name(i);
+      t.name = name;
       clip.scalars.push_back(std::move(t));
     }
     return first;
@@ -1097,6 +1084,22 @@ auto guarded(const std::string& path, F&& body) {
 }  // namespace
 
 namespace gltf {
+
+std::vector<std::string> morph_track_names(const tinygltf::Model& m, int node) {
+  if (node < 0 || size_t(node) >= m.nodes.size()) return {};
+  const int mesh = m.nodes[size_t(node)].mesh;
+  if (mesh < 0 || size_t(mesh) >= m.meshes.size() || m.meshes[size_t(mesh)].primitives.empty()) return {};
+  const tinygltf::Mesh& me = m.meshes[size_t(mesh)];
+  const tinygltf::Value& names = me.extras.Has("targetNames") ? me.extras.Get("targetNames") : tinygltf::Value();
+  const std::string& given = m.nodes[size_t(node)].name;
+  const std::string prefix = given.empty() ? "node_" + std::to_string(node) : given;
+  std::vector<std::string> out(me.primitives[0].targets.size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    const bool named = names.IsArray() && i < names.ArrayLen() && names.Get(int(i)).IsString();
+    out[i] = prefix + "/" + (named ? names.Get(int(i)).Get<std::string>() : std::to_string(i));
+  }
+  return out;
+}
 
 Loaded load(const std::string& path, const ImportOptions& options, bool keep_images) {
   // Read by the one bounded reader (a regular file, at most 2 GiB: tinygltf takes an unsigned int length).

@@ -4,11 +4,30 @@
 //   ANIMZ_NODE_MODULES=DIR node pose.mjs FILE ANIMATION T...
 // DIR holds the npm packages (scripts/setup.sh installs three there). Prints one line of JSON:
 //   {"animations": [names], "images": [{index, width, height}], "names": {node: name},
-//    "poses": [{"t", "nodes": {node: [qx, qy, qz, qw, tx, ty, tz, sx, sy, sz]}}]}
+//    "poses": [{"t", "nodes": {node: [qx, qy, qz, qw, tx, ty, tz, sx, sy, sz]},
+//               "weights": {node: [morph target influences]} (the nodes the animation's weights channels move)}]}
 // Exits 1 with a message on stderr when the file does not load.
 import { readFileSync } from 'node:fs';
-import { join } from 'node:path';
-import { pathToFileURL } from 'node:url';
+import { dirname, join } from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+
+// A .gltf's data-URI buffers load through three's FileLoader, which reports progress with the browser's
+// ProgressEvent; node has none.
+globalThis.ProgressEvent ??= class ProgressEvent extends Event {
+  constructor(type, init = {}) {
+    super(type);
+    Object.assign(this, init);
+  }
+};
+
+// Buffers beside a source .gltf (not the data URIs animz writes) load from file: URLs, which node's fetch does not
+// read: they are read here.
+const nodeFetch = globalThis.fetch;
+globalThis.fetch = async (input, init) => {
+  const url = typeof input === 'string' ? input : input.url;
+  if (!url.startsWith('file:')) return nodeFetch(input, init);
+  return new Response(readFileSync(fileURLToPath(url)));
+};
 
 const modules = process.env.ANIMZ_NODE_MODULES;
 const THREE = await import(pathToFileURL(join(modules, 'three/build/three.module.js')));
@@ -66,7 +85,7 @@ try {
 }
 const loader = new GLTFLoader();
 loader.register((parser) => new EmbeddedImages(parser));
-loader.parse(data.buffer.slice(data.byteOffset, data.byteOffset + data.byteLength), '', (gltf) => {
+loader.parse(data.buffer.slice(data.byteOffset, data.byteOffset + data.byteLength), pathToFileURL(dirname(file)).href + '/', (gltf) => {
   const clip = gltf.animations.find((a) => a.name === animationName);
   if (!clip) fail(`no animation '${animationName}' (has ${gltf.animations.map((a) => a.name).join(', ')})`);
   // Node index -> three.js object, through the loader's own bookkeeping.
@@ -76,7 +95,15 @@ loader.parse(data.buffer.slice(data.byteOffset, data.byteOffset + data.byteLengt
     if (a && a.nodes !== undefined && !nodes.has(a.nodes)) nodes.set(a.nodes, o);
   });
   const json = gltf.parser.json;
-  const moved = new Set(json.animations.find((a) => a.name === animationName).channels.map((c) => c.target.node));
+  const channels = json.animations.find((a) => a.name === animationName).channels;
+  const moved = new Set(channels.map((c) => c.target.node));
+  const morphed = new Set(channels.filter((c) => c.target.path === 'weights').map((c) => c.target.node));
+  // A node of one primitive is three's Mesh itself; of several, a Group of Meshes that share the weights.
+  const influences = (o) => {
+    let found = o.morphTargetInfluences;
+    if (!found) o.traverse((c) => { if (!found && c.morphTargetInfluences) found = c.morphTargetInfluences; });
+    return found;
+  };
   const names = {};
   for (const index of moved) names[index] = json.nodes[index].name;
   const mixer = new THREE.AnimationMixer(gltf.scene);
@@ -94,7 +121,13 @@ loader.parse(data.buffer.slice(data.byteOffset, data.byteOffset + data.byteLengt
       if (!o) fail(`node ${index} is not in the scene`);
       pose[index] = [...o.quaternion.toArray(), ...o.position.toArray(), ...o.scale.toArray()];
     }
-    poses.push({ t, nodes: pose });
+    const weights = {};
+    for (const index of morphed) {
+      const w = nodes.get(index) && influences(nodes.get(index));
+      if (!w) fail(`node ${index} has no morph target influences`);
+      weights[index] = [...w];
+    }
+    poses.push({ t, nodes: pose, weights });
   }
   console.log(JSON.stringify({ animations: gltf.animations.map((a) => a.name), images, names, poses }));
 }, (e) => fail(e.message || String(e)));

@@ -17,13 +17,18 @@ namespace animz::offline {
 std::string to_acl_sjson(const Clip& clip);
 
 // glTF 2.0: one node per joint with its rest TRS, a skin over all joints (inverse bind matrices from the rest
-// pose, so importers see a skeleton), and one animation with LINEAR samplers keyed at every frame. The buffer
-// is embedded: base64 in a .gltf, the BIN chunk of a .glb when binary is set. Throws Error if tinygltf fails.
+// pose, so importers see a skeleton; none without joints), and one animation with LINEAR samplers keyed at every
+// frame. Scalar tracks of one component are morph target weights (docs/scalar_tracks.md): the tracks named
+// "<node>/<target>" are the targets of a placeholder mesh (one triangle the targets do not move) on the joint of
+// that name or a new root node, with a weights channel keyed at every frame; tracks of 2 to 4 components have no
+// glTF form and are left out. The buffer is embedded: base64 in a .gltf, the BIN chunk of a .glb when binary is
+// set. Throws Error if tinygltf fails.
 std::vector<std::byte> to_gltf(const Clip& clip, bool binary);
 
 // The glTF asset `source` (.gltf or .glb) written again whole, with the animations named like `clips` replaced by
 // them: every node, mesh, skin, material, texture and other animation is kept, and a replaced animation keeps its
-// name and channels, each channel that moves a joint of the clip's skeleton keyed at every frame of the clip at
+// name and channels, each channel that moves a joint of the clip's skeleton, and each morph weights channel
+// whose targets the clip has as scalar tracks (by the importer's names), keyed at every frame of the clip at
 // start_time + f / sample_rate (LINEAR, or STEP where the source stepped). A clip replaces the animation the
 // importer names like it (the animation's name, or "animation<i>"); its skeleton must be the file's (names and
 // parents). Buffers and images (external files and data URIs) are embedded: one BIN chunk for a .glb (binary),
