@@ -10,6 +10,7 @@
 #include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 #include <animz/runtime/clip_sampler.h>
+#include <animz/runtime/scalar_tracks.h>
 #include <animz/streaming/player.h>
 #include <animz/streaming/source.h>
 #include <animz/streaming/streamer.h>
@@ -17,12 +18,14 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <functional>
 #include <map>
+#include <new>
 #include <random>
 #include <set>
 #include <string>
@@ -33,6 +36,30 @@
 #include <unistd.h>
 
 #include "test_data.h"
+
+// Allocations made by the calling thread (the players' hot path runs on the test's thread), through every plain
+// and aligned operator new (the nothrow forms call these), all freed with free().
+namespace {
+thread_local uint64_t t_allocations = 0;
+void* counted(std::size_t n, std::size_t align) {
+  ++t_allocations;
+  void* p = align ? std::aligned_alloc(align, (n + align - 1) / align * align) : std::malloc(n ? n : 1);
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+}  // namespace
+void* operator new(std::size_t n) { return counted(n, 0); }
+void* operator new[](std::size_t n) { return counted(n, 0); }
+void* operator new(std::size_t n, std::align_val_t a) { return counted(n, std::max(std::size_t(a), sizeof(void*))); }
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 // Inside animz::streaming, so that Status is the streamer's (animz::Status is the runtime's).
 namespace animz::streaming {
@@ -899,6 +926,122 @@ TEST_CASE("streaming: an additive clip (no skeleton, no rest pose) streams like 
     CHECK(play_exact(*p, ref, int(ref.view.duration() * 60) + 10, 1.0 / 60, [](int) { return 1.0f; }) == 0);
     CHECK(rig.streamer.counters().failures == 0);
   }
+}
+
+namespace {
+
+// Curves of 1 to 4 components at `frames` frames, and a default and a constant track (docs/scalar_tracks.md).
+std::vector<ScalarTrack> curves(uint32_t frames) {
+  std::vector<ScalarTrack> out;
+  for (uint32_t n = 1; n <= 4; ++n) {
+    ScalarTrack t{"curve" + std::to_string(n), n, n == 3 ? 0.01f : 0.001f, {}};
+    for (uint32_t f = 0; f < frames; ++f)
+      for (uint32_t c = 0; c < n; ++c) t.values.push_back(float(std::sin(0.05 * f * (c + 1)) * (c + 1) + 0.1 * c));
+    out.push_back(t);
+  }
+  out.push_back({"zero", 1, 0.001f, std::vector<float>(frames, 0.0f)});
+  out.push_back({"constant", 2, 0.001f, {}});
+  for (uint32_t f = 0; f < frames; ++f) out.back().values.insert(out.back().values.end(), {0.25f, -3.0f});
+  return out;
+}
+
+// Plays the clip in every source with the pose and the scalar tracks from one sample(), forward and back, looping
+// and clamped, and checks both against ClipSampler and ScalarTracks::sample over the whole file, bit for bit.
+// Returns the allocations the players' update and sample made (on this thread).
+uint64_t play_scalars(const std::vector<std::byte>& bytes, const std::string& stem) {
+  TempFile file(stem, bytes);
+  ClipView view;
+  REQUIRE(ClipView::open(bytes, view) == animz::Status::Ok);
+  ClipSampler sampler;
+  REQUIRE(sampler.init(view) == animz::Status::Ok);
+  ScalarTracks tracks;
+  REQUIRE(tracks.init(view) == animz::Status::Ok);
+  REQUIRE(tracks.track_count() > 0);
+  uint64_t allocations = 0;
+  for (Kind kind : {Kind::Memory, Kind::Mapped, Kind::Streamed})
+    for (Looping looping : {Looping::Clamp, Looping::Wrap}) {
+      CAPTURE(kind_name(kind));
+      CAPTURE(int(looping));
+      Rig rig(make_source(kind, bytes, file.path));
+      CHECK(rig.clip->scalar_tracks().value_count() == tracks.value_count());
+      PlayerOptions o;
+      o.looping = looping;
+      o.ring_blocks = 3;
+      auto p = rig.player(o);
+      std::vector<Transform> got(view.joint_count()), want(view.joint_count());
+      std::vector<float> values(tracks.value_count()), expected(tracks.value_count());
+      std::vector<float> wrong(tracks.value_count() + 1);
+      CHECK(p->sample(got, wrong) == Status::BadArgument);
+      int mismatches = 0, steps = 0;
+      const int count = int(view.duration() * 60) + 30;
+      for (int k = 0; k < count; ++k) {
+        const float speed = k < count / 2 ? 1.0f + 0.5f * float(k % 3) : -0.75f;  // faster, then backwards
+        uint64_t before = t_allocations;
+        p->set_speed(speed);
+        p->update(1.0 / 60);
+        allocations += t_allocations - before;
+        REQUIRE(wait_ready(*p));
+        before = t_allocations;
+        const Status st = p->sample(got, values);
+        allocations += t_allocations - before;
+        REQUIRE(st == Status::Ok);
+        REQUIRE(sampler.sample(p->time(), p->looping(), p->rounding(), want) == animz::Status::Ok);
+        REQUIRE(tracks.sample(p->time(), p->looping(), p->rounding(), expected) == animz::Status::Ok);
+        mismatches += !same_bits(got, want) ||
+                      std::memcmp(values.data(), expected.data(), values.size() * sizeof(float)) != 0;
+        ++steps;
+      }
+      CHECK(mismatches == 0);
+      CHECK(steps == count);
+      CHECK(std::memcmp(p->held_scalars().data(), values.data(), values.size() * sizeof(float)) == 0);
+      CHECK(rig.streamer.counters().failures == 0);
+    }
+  return allocations;
+}
+
+}  // namespace
+
+TEST_CASE("streaming: scalar tracks play through the player bit for bit with ScalarTracks::sample, no allocation") {
+  // Beside a skeleton: 01_01's first 600 frames (38 blocks) with 6 scalar tracks of 1 to 4 components.
+  Clip clip = first_frames(bvh("01_01.bvh"), 600);
+  clip.scalars = curves(clip.frame_count);
+  CHECK(play_scalars(compress(clip), "stream_scalars") == 0);
+  // Scalar tracks only (no joint), generated: 200 frames.
+  Clip only;
+  only.name = "curves";
+  only.sample_rate = 30.0f;
+  only.frame_count = 200;
+  only.scalars = curves(only.frame_count);
+  const std::vector<std::byte> bytes = compress(only);
+  ClipView view;
+  REQUIRE(ClipView::open(bytes, view) == animz::Status::Ok);
+  CHECK(view.joint_count() == 0);
+  CHECK(play_scalars(bytes, "stream_scalars_only") == 0);
+  // The count can fail: an allocation on this thread is seen.
+  const uint64_t before = t_allocations;
+  auto probe = std::make_unique<std::vector<float>>(8);
+  CHECK(t_allocations > before);
+}
+
+TEST_CASE("streaming: a player's scalar values before the first block, and after a block fails for good, are held") {
+  Clip clip = first_frames(bvh("01_01.bvh"), 600);
+  clip.scalars = curves(clip.frame_count);
+  const std::vector<std::byte> bytes = compress(clip);
+  FaultPlan plan;
+  plan.fail_every = 1;  // no block ever arrives
+  auto faulty = std::make_unique<FaultySource>(memory_source(std::span<const std::byte>(bytes)));
+  FaultySource* f = faulty.get();
+  Rig rig(std::move(faulty));
+  f->set_plan(plan);
+  PlayerOptions o;
+  o.max_retries = 0;
+  auto p = rig.player(o);
+  std::vector<Transform> pose(clip.joint_count());
+  std::vector<float> values(rig.clip->scalar_tracks().value_count(), 7.0f);
+  REQUIRE(wait_for(*p, [&] { return p->counters().failures > 0; }));
+  CHECK(p->sample(pose, values) == Status::IoError);
+  for (float v : values) CHECK(v == 0.0f);  // the tracks' default until a good sample
+  CHECK(p->sample(pose) == Status::IoError);  // the pose alone still works as before
 }
 
 TEST_CASE("streaming::Status: every runtime status passes through unchanged, plus three of its own") {

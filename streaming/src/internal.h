@@ -43,6 +43,9 @@ struct alignas(64) Slot {
   uint32_t retries = 0;
   bool reported = false;  // the failure in this slot has been reported
   BlockBuffer buffer;     // written by a worker in kLoading only, read by the owner in kReady only
+  // The block's bytes too, for a clip with scalar tracks (ScalarTracks::sample reads them), under the same rule;
+  // reserved to the clip's largest block when the player is created, so a worker's copy does not allocate.
+  std::vector<std::byte> bytes;
   std::unique_ptr<StreamError> error = std::make_unique<StreamError>();  // written before kFailed is published
 };
 

@@ -199,12 +199,12 @@ void Player::report(uint32_t index) {
   emit(EventKind::BlockFailed, s.error->status, s.block, s.error->message);
 }
 
-const BlockBuffer* Player::find(uint32_t block, int32_t* failed) const {
+const Slot* Player::find(uint32_t block, int32_t* failed) const {
   for (uint32_t i = 0; i < ring_count_; ++i) {
     const Slot& s = ring_->slots[i];
     if (s.block != block) continue;
     const uint32_t st = state_of(s.word.load(std::memory_order_acquire));
-    if (st == kReady) return &s.buffer;
+    if (st == kReady) return &s;
     if (st == kFailed && s.retries >= max_retries_ && failed) *failed = int32_t(i);
     return nullptr;
   }
@@ -217,18 +217,26 @@ bool Player::ready() const {
   return find(clip_->view().block_of(p.frame_a), nullptr) && find(clip_->view().block_of(p.frame_b), nullptr);
 }
 
-Status Player::sample(std::span<Transform> out) {
-  if (out.size() != held_.size()) return Status::BadArgument;
+Status Player::sample(std::span<Transform> out) { return sample(out, {}, false); }
+
+Status Player::sample(std::span<Transform> out, std::span<float> scalars) { return sample(out, scalars, true); }
+
+Status Player::sample(std::span<Transform> out, std::span<float> scalars, bool with_scalars) {
+  if (out.size() != held_.size() || (with_scalars && scalars.size() != held_scalars_.size()))
+    return Status::BadArgument;
   ++counters_.samples;
   const ClipView& v = clip_->view();
-  // Exactly ClipSampler::sample: the same locate() and Sampler over buffers decoded by the same decoder.
+  // Exactly ClipSampler::sample: the same locate() and Sampler over buffers decoded by the same decoder (and for
+  // scalar tracks ScalarTracks::sample over the same block bytes).
   const SamplePoint p = locate(v.frame_count(), v.sample_rate(), time_, looping_, rounding_);
   int32_t failed = -1;
   const uint32_t ba = clip_->view().block_of(p.frame_a), bb = clip_->view().block_of(p.frame_b);
-  const BlockBuffer* a = find(ba, &failed);
-  const BlockBuffer* b = a && bb == ba ? a : find(bb, &failed);
-  if (a && b && sampler_->sample(p, *a, *b, out) == animz::Status::Ok) {
+  const Slot* a = find(ba, &failed);
+  const Slot* b = a && bb == ba ? a : find(bb, &failed);
+  if (a && b && sampler_->sample(p, a->buffer, b->buffer, out) == animz::Status::Ok &&
+      (!with_scalars || clip_->scalars_.sample(p, a->bytes, b->bytes, scalars) == animz::Status::Ok)) {
     std::memcpy(held_.data(), out.data(), held_.size() * sizeof(Transform));
+    if (with_scalars) std::memcpy(held_scalars_.data(), scalars.data(), scalars.size() * sizeof(float));
     primed_ = true;
     if (missing_) {
       missing_ = false;
@@ -237,6 +245,7 @@ Status Player::sample(std::span<Transform> out) {
     return Status::Ok;
   }
   std::memcpy(out.data(), held_.data(), held_.size() * sizeof(Transform));
+  if (with_scalars) std::memcpy(scalars.data(), held_scalars_.data(), scalars.size() * sizeof(float));
   Status failure = Status::NotReady;
   if (failed >= 0) {  // failed for good: the status says why (reported here if update() has not yet)
     report(uint32_t(failed));

@@ -134,6 +134,8 @@ Status Streamer::open_clip(std::unique_ptr<Source> source, StreamClip*& out, Str
       return e.set(s, "%s: decoder: %s", name, describe(s));
   // Without a skeleton section this may fail (NoRestPose); players must then bring their own rest pose.
   (void)clip->sampler_.init(clip->view_);
+  if (Status s = from_runtime(clip->scalars_.init(clip->view_)); s != Status::Ok)
+    return e.set(s, "%s: scalar tracks: %s", name, describe(s));
   clip->source_ = std::move(source);
   // Metadata, the shared sampler (base pose, lane table), and each worker's decoder state.
   clip->resident_bytes_ = metadata_size + clip->sampler_.bytes();
@@ -174,8 +176,11 @@ Status Streamer::close_clip(StreamClip* clip, StreamError* error) {
 
 uint64_t Streamer::player_bytes(const StreamClip& clip, uint32_t ring_blocks) {
   const ClipView& v = clip.view();
-  return uint64_t(ring_blocks) * BlockBuffer::bytes_for(v) +
-         uint64_t(v.joint_count()) * sizeof(Transform);
+  const ScalarTracks& scalars = clip.scalar_tracks();
+  const uint64_t scalar_bytes = scalars.track_count() == 0 ? 0
+                                : uint64_t(ring_blocks) * clip.max_block_size() + uint64_t(scalars.value_count()) * 4u;
+  return uint64_t(ring_blocks) * BlockBuffer::bytes_for(v) + uint64_t(v.joint_count()) * sizeof(Transform) +
+         scalar_bytes;
 }
 
 Status Streamer::create_player(StreamClip& clip, const PlayerOptions& options, std::unique_ptr<Player>& out,
@@ -237,6 +242,8 @@ Status Streamer::create_player(StreamClip& clip, const PlayerOptions& options, s
   for (uint32_t i = 0; i < options.ring_blocks; ++i) {
     Slot& s = p->ring_->slots[i];
     s.buffer.reserve(v);
+    s.bytes.clear();
+    if (clip.scalars_.track_count() > 0) s.bytes.reserve(clip.max_block_size());
     s.block = BlockBuffer::kNoBlock;
     s.retries = 0;
     s.reported = false;
@@ -246,6 +253,7 @@ Status Streamer::create_player(StreamClip& clip, const PlayerOptions& options, s
   p->clip_ = &clip;
   p->ring_count_ = options.ring_blocks;
   p->held_.assign(p->sampler_->base_pose().begin(), p->sampler_->base_pose().end());
+  p->held_scalars_.assign(clip.scalars_.value_count(), 0.0f);
   p->looping_ = options.looping;
   p->rounding_ = options.rounding;
   p->speed_ = options.speed;
@@ -286,6 +294,7 @@ void Streamer::Impl::destroy_player(Player& p) {
       break;
     }
     s.buffer = BlockBuffer();
+    s.bytes = {};
     s.block = BlockBuffer::kNoBlock;
   }
   const uint64_t bytes = Streamer::player_bytes(*p.clip_, p.ring_count_);
@@ -540,6 +549,8 @@ void Streamer::Impl::worker_main(uint32_t index) {
                Status::Ok) {
       error.set(s, "%s: block %u (bytes [%llu, %llu)): %s", clip.source().name(), r.block,
                 (unsigned long long)range.offset, (unsigned long long)(range.offset + range.size), describe(s));
+    } else if (clip.scalars_.track_count() > 0) {
+      slot.bytes.assign(job.bytes.begin(), job.bytes.end());  // within the capacity reserved for the clip
     }
     decode_ns.fetch_add(uint64_t(now_ns() - t0), std::memory_order_relaxed);
     blocks_decoded.fetch_add(1, std::memory_order_relaxed);

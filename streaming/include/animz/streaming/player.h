@@ -21,6 +21,7 @@ namespace animz::streaming {
 
 namespace detail {
 struct Ring;
+struct Slot;
 }
 
 inline constexpr uint32_t kMaxRingBlocks = 32;
@@ -70,6 +71,11 @@ class Player {
   // good; in both cases out gets the held pose (see the policy above). BadArgument if out has the wrong size.
   // Never blocks, locks or allocates. Cost: O(joints) plus a copy of the pose.
   Status sample(std::span<Transform> out);
+  // The same, and the clip's scalar tracks at the same time into scalars (clip().scalar_tracks().value_count()
+  // floats, as ScalarTracks::sample writes them, bit for bit), from the same blocks: both fresh or both held (the
+  // held values start at 0, the tracks' default). BadArgument if either span has the wrong size. Never blocks,
+  // locks or allocates. Cost: as sample(out), plus ScalarTracks::sample's.
+  Status sample(std::span<Transform> out, std::span<float> scalars);
 
   // Whether sample() would return a fresh pose now. Cost: O(ring_blocks).
   bool ready() const;
@@ -86,6 +92,7 @@ class Player {
   const StreamError& last_error() const { return last_error_; }
   // The pose sample() writes when it cannot give a fresh one.
   std::span<const Transform> held_pose() const { return held_; }
+  std::span<const float> held_scalars() const { return held_scalars_; }
 
  private:
   friend class Streamer;
@@ -93,10 +100,11 @@ class Player {
   Player() = default;
 
   void refresh(bool force);
+  Status sample(std::span<Transform> out, std::span<float> scalars, bool with_scalars);
   void plan(const SamplePoint& p, int64_t now);
   void add_window(uint32_t block, int64_t due);
   bool request(uint32_t slot, uint32_t block, int64_t due);
-  const BlockBuffer* find(uint32_t block, int32_t* failed) const;
+  const detail::Slot* find(uint32_t block, int32_t* failed) const;
   void report(uint32_t slot);
   void emit(EventKind kind, Status status, uint32_t block, const char* message) const;
 
@@ -107,6 +115,7 @@ class Player {
   const Sampler* sampler_ = nullptr;
   std::unique_ptr<Sampler> own_sampler_;  // only with a custom rest pose
   std::vector<Transform> held_;
+  std::vector<float> held_scalars_;
   // Scratch for refresh(): the window of blocks wanted, when each is due, which slot has it.
   std::array<uint32_t, kMaxRingBlocks> window_{};
   std::array<int64_t, kMaxRingBlocks> due_{};

@@ -18,6 +18,7 @@
 
 #include <animz/runtime/block_decoder.h>
 #include <animz/runtime/sampler.h>
+#include <animz/runtime/scalar_tracks.h>
 #include <animz/streaming/source.h>
 
 #include <cstdint>
@@ -132,7 +133,8 @@ class Streamer {
 
   // What a player with a ring of ring_blocks blocks over this clip costs in the budget: the ring's block buffers
   // (BlockBuffer::bytes_for: 2,048 bytes per group of 8 animated sub-tracks each) and its held pose (40 bytes per
-  // joint). Cost: O(1).
+  // joint); for a clip with scalar tracks also a copy of each ring block's bytes (max_block_size) and the held
+  // scalar values (4 bytes each). Cost: O(1).
   static uint64_t player_bytes(const StreamClip& clip, uint32_t ring_blocks);
 
   StreamerCounters counters() const;
@@ -155,6 +157,8 @@ class StreamClip {
   // Bytes this clip keeps resident: the metadata copy (header, sections, block index), the shared sampler
   // (Sampler::bytes), and per decode worker the decoder's state (Decoder::bytes).
   uint64_t resident_bytes() const { return resident_bytes_; }
+  // The clip's scalar tracks (none for most clips), read from the metadata; Player::sample decodes them.
+  const ScalarTracks& scalar_tracks() const { return scalars_; }
 
  private:
   friend class Streamer;
@@ -167,6 +171,7 @@ class StreamClip {
   std::unique_ptr<Source> source_;
   std::vector<Decoder> decoders_;  // one per decode worker
   Sampler sampler_;                // shared by players that use the clip's own rest pose
+  ScalarTracks scalars_;           // over view_ (no block bytes: players give theirs)
   uint32_t max_block_size_ = 0;
   uint64_t resident_bytes_ = 0;
   uint32_t players_ = 0;           // guarded by the streamer's setup mutex
