@@ -431,7 +431,7 @@ double morph_round_trip(const Scratch& s, const std::string& source, double prec
   const float rate = clip.sample_rate;
   const auto want = weights_at_half_frames(source, rate);
   REQUIRE(want.size() == expected_tracks);
-  double worst = 0.0;
+  double worst = 0.0, worst_frame = 0.0, worst_midpoint = 0.0;
   for (const std::string& out : {alone, into}) {
     INFO(out);
     const auto got = weights_at_half_frames(out, rate);
@@ -441,7 +441,11 @@ double morph_round_trip(const Scratch& s, const std::string& source, double prec
       REQUIRE(got.count(name) == 1);
       REQUIRE(got.at(name).size() == values.size());
       REQUIRE(values.size() == 2 * size_t(clip.frame_count) - 1);  // every frame and midpoint
-      for (size_t i = 0; i < values.size(); ++i) worst = std::max(worst, double(std::fabs(got.at(name)[i] - values[i])));
+      for (size_t i = 0; i < values.size(); ++i) {
+        const double e = std::fabs(got.at(name)[i] - values[i]);
+        worst = std::max(worst, e);
+        (i % 2 ? worst_midpoint : worst_frame) = std::max(i % 2 ? worst_midpoint : worst_frame, e);
+      }
     }
     // glTF's weights channels: LINEAR, one value per target per key, on the node with the targets.
     const auto channels = weights_channels(gltf_json(out)), source_channels = weights_channels(gltf_json(source));
@@ -455,6 +459,8 @@ double morph_round_trip(const Scratch& s, const std::string& source, double prec
     }
   }
   CHECK(worst <= precision * (1.0 + 1e-4));
+  MESSAGE(source << " after compress and decompress (read back by the importer): worst weight error " << worst_frame
+                 << " at frames, " << worst_midpoint << " at midpoints");
 
   const NodeClient client;
   if (const std::string why = client.missing(); !why.empty()) {

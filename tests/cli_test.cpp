@@ -790,6 +790,9 @@ TEST_CASE("scalar tracks: AnimatedMorphCube's morph weights compress, show in in
   CHECK(p[0]["max_error"].get<double>() <= 0.01);
   CHECK(p[1]["max_error"].get<double>() <= 0.0001);
   CHECK(fs::file_size(s / "p.animz") != fs::file_size(s / "cube.animz"));
+  r = run_animz(s, {"compress", cube, "-o", s / "typo.animz", "--scalar-precision", "Cube/*=0.01"});
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, "--scalar-precision Cube/*=...: no scalar track of the clips matches"));
   for (const char* bad : {"0", "-1", "=0.1", "x", "Face/*=nan"}) {
     CAPTURE(bad);
     r = run_animz(s, {"compress", cube, "-o", s / "bad.animz", "--scalar-precision", bad});

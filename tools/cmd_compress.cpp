@@ -207,6 +207,13 @@ Plan plan(const Options& o, TaskPool& pool) {
   }
   for (size_t k = 0; k < o.clips.size(); ++k)
     if (!pattern_used[k]) plan.failures.push_back("--clip " + o.clips[k] + ": no clip of the inputs matches");
+  // A --scalar-precision GLOB that names no track is a typo, not a choice.
+  for (const auto& [glob, precision] : o.scalar_precision) {
+    bool used = glob.empty();
+    for (const Job& j : plan.jobs)
+      for (const ScalarTrack& t : plan.imports[j.file].clips[j.clip].scalars) used = used || clip_selected(t.name, {glob});
+    if (!used) plan.failures.push_back("--scalar-precision " + glob + "=...: no scalar track of the clips matches");
+  }
   const std::vector<std::string> paths = output_paths(o.out, requests, ".animz");
   for (size_t j = 0; j < plan.jobs.size(); ++j) plan.jobs[j].output = paths[j];
   return plan;
@@ -391,10 +398,11 @@ int cmd_compress(std::span<const std::string> args) {
       const Result& r = results[j];
       if (!r.ok) continue;
       const Clip& c = pl.imports[jobs[j].file].clips[jobs[j].clip];
+      const bool joints = c.joint_count() > 0;  // a clip of scalar tracks only has no joint figure
       t.add({label(pl.files[jobs[j].file], c.name), std::to_string(c.joint_count()), std::to_string(c.frame_count),
              std::to_string(r.raw), std::to_string(r.bytes), fixed(double(r.raw) / double(r.bytes), 2),
-             metric_name(r.metric), fixed(r.max_error_m * 1000.0, 4), fixed(r.joint_metric_m * 1000.0, 4),
-             r.joint_metric_joint, r.has_mesh ? fixed(r.mesh_m * 1000.0, 4) : "-",
+             joints ? metric_name(r.metric) : "-", joints ? fixed(r.max_error_m * 1000.0, 4) : "-",
+             joints ? fixed(r.joint_metric_m * 1000.0, 4) : "-", joints ? r.joint_metric_joint : "-", r.has_mesh ? fixed(r.mesh_m * 1000.0, 4) : "-",
              r.has_mesh ? std::to_string(r.mesh_vertex) + " " + r.mesh_joint : "-", fixed(r.seconds, 3), jobs[j].output});
     }
     t.print(std::cout);
