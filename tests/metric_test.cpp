@@ -196,7 +196,9 @@ TEST_CASE("mesh metric: weights not summing to 1, unweighted vertices, a joint t
   const std::vector<JointError> settings = default_joint_error(s);
   const Metric metric(s, settings, MetricKind::Auto, &m);
   CHECK(metric.kind() == MetricKind::Mesh);
-  CHECK(metric.points(2).empty());         // skins nothing
+  // Skins nothing: the vertex metric's three virtual vertices at 3 cm (unit scales here).
+  REQUIRE(metric.points(2).size() == 3);
+  CHECK(metric.points(2)[0].x == doctest::Approx(0.03));
   CHECK(metric.points(0).size() == 2);     // the unweighted vertex adds no point
   CHECK(metric.points(1)[0].factor == doctest::Approx(0.5));
   // A rotation of the arm: the metric bounds the true skinned displacement of every vertex.
@@ -207,7 +209,7 @@ TEST_CASE("mesh metric: weights not summing to 1, unweighted vertices, a joint t
   const double truth = skinned_displacement(m, s, raw, lossy);
   CHECK(truth > 0.0);
   CHECK(std::max({errors[0], errors[1], errors[2]}) >= truth * 0.9999);
-  CHECK(errors[2] == 0.0);
+  CHECK(errors[2] == 0.0);  // 'unused' did not move
 
   auto refused = [&](SkinnedMesh bad, const char* words) {
     try {
@@ -231,6 +233,98 @@ TEST_CASE("mesh metric: weights not summing to 1, unweighted vertices, a joint t
   bad = m;
   bad.joints[0][0] = 9;
   CHECK(refused(bad, "joint 9"));
+}
+
+namespace {
+
+// A rig with controls, as Blender exports it (CGE's knight): hips (skins nothing itself) > spine (skinned) > head
+// (skinned), and three joints that skin nothing: a leaf under the skinned spine (a prop socket), an IK pole
+// under the root, and a control with a child of its own. Every joint moves by tens of centimetres; the root is
+// scaled by 0.1, so a 3 cm shell in object space is 30 cm in the joints' units.
+struct ControlRig {
+  Clip clip;
+  SkinnedMesh mesh;
+};
+
+ControlRig control_rig() {
+  ControlRig r;
+  Clip& c = r.clip;
+  c.name = "controls";
+  c.frame_count = 24;
+  c.sample_rate = 24;
+  Skeleton& s = c.skeleton;
+  s.names = {"hips", "spine", "head", "socket", "pole", "ctrl", "ctrl_tip"};
+  s.parents = {-1, 0, 1, 1, 0, 0, 5};
+  const float u = 10.0f;  // joint units per metre under the 0.1 root scale
+  s.rest = {{{0, 0, 0, 1}, {0, 1, 0}, {0.1f, 0.1f, 0.1f}}, {{0, 0, 0, 1}, {0, 2 * u / 10, 0}, {1, 1, 1}},
+            {{0, 0, 0, 1}, {0, 3 * u / 10, 0}, {1, 1, 1}},  {{0, 0, 0, 1}, {2 * u / 10, 0, 0}, {1, 1, 1}},
+            {{0, 0, 0, 1}, {0, 0, 5 * u / 10}, {1, 1, 1}},  {{0, 0, 0, 1}, {-3 * u / 10, 0, 0}, {1, 1, 1}},
+            {{0, 0, 0, 1}, {0, -2 * u / 10, 0}, {1, 1, 1}}};
+  c.joint_error = default_joint_error(s);
+  c.samples.resize(size_t(c.frame_count) * s.joint_count());
+  for (uint32_t f = 0; f < c.frame_count; ++f)
+    for (uint32_t j = 0; j < s.joint_count(); ++j) {
+      const float a = 0.9f * std::sin(0.3f * float(f) + float(j)), h = 0.5f * a;
+      Transform t = s.rest[j];
+      t.rotation = {std::sin(h) * 0.6f, std::sin(h) * 0.8f, 0, std::cos(h)};
+      t.translation = {t.translation.x + 0.4f * u * a, t.translation.y + 0.2f * u * a * a, t.translation.z};
+      c.at(f, j) = t;
+    }
+  // A box around the spine and one around the head, skinned in their bind (rest) spaces; no other joint skins.
+  // Rest rotations are identity: joint j's rest object transform is p -> o_j + 0.1 p.
+  std::vector<Mat4> object(s.joint_count());
+  REQUIRE(local_to_object(s.rest, s.parents, object) == Status::Ok);
+  SkinnedMesh& m = r.mesh;
+  for (uint32_t j = 0; j < s.joint_count(); ++j) {
+    const float* o = object[j].m + 12;
+    m.inverse_bind.push_back({10, 0, 0, 0, 0, 10, 0, 0, 0, 0, 10, 0, -10 * o[0], -10 * o[1], -10 * o[2], 1});
+  }
+  for (uint16_t j : {uint16_t(1), uint16_t(2)})
+    for (int k = 0; k < 8; ++k) {
+      const float* o = object[j].m + 12;
+      m.positions.push_back({o[0] + (k & 1 ? 0.15f : -0.15f), o[1] + (k & 2 ? 0.25f : 0.0f), o[2] + (k & 4 ? 0.1f : -0.1f)});
+      m.joints.push_back({j, 0, 0, 0});
+      m.weights.push_back({1, 0, 0, 0});
+    }
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("mesh metric: joints that skin nothing (sockets, IK poles, controls) are held at the vertex metric's shell") {
+  const ControlRig rig = control_rig();
+  const Clip& clip = rig.clip;
+  CompressSettings settings;
+  settings.mesh = &rig.mesh;
+  settings.threads = 1;
+  CompressStats stats;
+  const std::vector<std::byte> bytes = compress(clip, settings, &stats);
+  CHECK(stats.metric == MetricKind::Mesh);
+  CHECK(stats.mesh_max_error <= 1e-4);
+  // Measured by the vertex metric (3 cm in object space): every joint within the bound, the joints that skin
+  // nothing included. Without their shells they were free to take any rate: centimetres off.
+  const Metric vertex(clip.skeleton, clip.joint_error, MetricKind::Vertex);
+  ClipView view;
+  REQUIRE(ClipView::open(bytes, view) == Status::Ok);
+  ClipSampler sampler;
+  REQUIRE(sampler.init(view, {}, clip.skeleton.rest) == Status::Ok);
+  std::vector<Transform> raw(clip.joint_count()), lossy(clip.joint_count());
+  std::vector<double> worst(clip.joint_count(), 0.0), errors(clip.joint_count());
+  for (uint32_t step = 0; step + 1 < 2 * clip.frame_count; ++step) {
+    const double t = step * 0.5 / clip.sample_rate;
+    sample_local(clip, t, Wrap::Clamp, raw.data());
+    REQUIRE(sampler.sample(t, Looping::Clamp, Rounding::None, lossy) == Status::Ok);
+    vertex.pose_error(clip.skeleton, raw.data(), lossy.data(), errors.data());
+    for (uint32_t j = 0; j < clip.joint_count(); ++j) worst[j] = std::max(worst[j], errors[j]);
+  }
+  for (uint32_t j = 0; j < clip.joint_count(); ++j) {
+    INFO("joint " << clip.skeleton.names[j]);
+    CHECK(worst[j] <= 1e-4 * 1.0001);
+  }
+  // The joints that skin nothing were measured, not merely at rest: each moved, so the check above can fail.
+  for (uint32_t j : {3u, 4u, 5u, 6u}) CHECK(worst[j] > 1e-5);
+  // The joint-metric figure the CLI prints (3 cm in joint units, 3 mm in the world here) is within it too.
+  CHECK(stats.joint_metric_error <= 1e-4);
 }
 
 TEST_CASE("metric record: written for the vertex metric with its figures, kind alone without a skeleton, none for joint") {

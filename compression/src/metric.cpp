@@ -148,18 +148,18 @@ Metric::Metric(const Skeleton& skeleton, const std::vector<JointError>& settings
   for (uint32_t j = 0; j < n; ++j) threshold_[j] = settings[j].threshold;
 
   std::vector<std::vector<Point>> per(n);
-  if (kind == MetricKind::Joint) {
-    for (uint32_t j = 0; j < n; ++j) {
-      const double d = settings[j].shell_distance;
+  const std::vector<qmath::DVec3> scale = kind == MetricKind::Joint ? std::vector<qmath::DVec3>() : rest_scale(skeleton);
+  // The virtual vertices at joint j's shell distance in object-space metres.
+  auto object_shell = [&](uint32_t j) {
+    const double d = settings[j].shell_distance;
+    add_shell(per[j], local_distance(d, scale[j].x), local_distance(d, scale[j].y), local_distance(d, scale[j].z));
+  };
+  for (uint32_t j = 0; j < n; ++j) {
+    const double d = settings[j].shell_distance;
+    if (kind == MetricKind::Joint)
       add_shell(per[j], d, d, d);
-    }
-  } else {
-    const std::vector<qmath::DVec3> scale = rest_scale(skeleton);
-    for (uint32_t j = 0; j < n; ++j) {
-      const double d = settings[j].shell_distance;
-      if (kind == MetricKind::Vertex || settings[j].shell_distance == kHighAccuracyShellDistance)
-        add_shell(per[j], local_distance(d, scale[j].x), local_distance(d, scale[j].y), local_distance(d, scale[j].z));
-    }
+    else if (kind == MetricKind::Vertex || settings[j].shell_distance == kHighAccuracyShellDistance)
+      object_shell(j);
   }
   if (kind == MetricKind::Mesh) {
     const SkinnedMesh& m = *mesh;
@@ -181,6 +181,13 @@ Metric::Metric(const Skeleton& skeleton, const std::vector<JointError>& settings
                                                b[2] * x + b[6] * y + b[10] * z + b[14], total});
       }
     }
+    // A joint that skins nothing moves no vertex, yet an engine may attach a prop to it or solve IK from it (rig
+    // controls, poles, sockets): it keeps the vertex metric's shell, so it is held as the vertex metric holds it
+    // rather than not at all. Its children's points would mostly hold a parent of skinning joints, but not always
+    // (points on a line through it, or children whose errors cancel its own); on the characters docs/codec.md
+    // measures, those shells cost no byte.
+    for (uint32_t j = 0; j < n; ++j)
+      if (mesh_points[j].empty() && per[j].empty()) object_shell(j);  // high-accuracy joints have theirs already
     for (uint32_t j = 0; j < n; ++j) {
       std::vector<Point>& pts = mesh_points[j];
       // One point per position (seams and shared corners repeat them), with the largest factor.

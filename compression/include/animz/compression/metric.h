@@ -29,8 +29,9 @@ enum class MetricKind : uint8_t {
   Vertex,  // the same three virtual vertices, with the shell distance in object-space metres whatever the joints'
            // scales (the rest pose's accumulated scale is divided out)
   Mesh,    // every skinned vertex of the mesh, in the bind space of each joint that moves it. Joints that skin
-           // nothing have no points (they count only through their children); high-accuracy joints (shell
-           // kHighAccuracyShellDistance) also keep virtual vertices at 1 m in object space.
+           // nothing (rig controls, IK poles, sockets) keep the Vertex metric's virtual vertices instead;
+           // high-accuracy joints (shell kHighAccuracyShellDistance) also keep virtual vertices at 1 m in object
+           // space.
 };
 
 // "joint", "vertex", "mesh" ("auto" for Auto).
