@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <optional>
 
 #include "codec.h"
@@ -98,44 +99,58 @@ class Compressor {
     for (const Transform& t : settings.additive_base) ctx_.additive_base.push_back(qmath::widen(t));
   }
 
-  std::vector<std::byte> run(CompressStats* stats) {
-    classify();
+  // What the classification decided: it depends on the clip alone, not the block length, so the block-length
+  // candidates share it (adopt) instead of measuring the whole clip again for each.
+  struct Classification {
+    std::vector<TrackPlan> sub;
+    std::vector<uint32_t> animated;
+    std::vector<Transform> base_local;
+  };
+  Classification classification() const { return {plan_.sub, plan_.animated, ctx_.base_local}; }
+  void adopt(const Classification& c) {
+    plan_.sub = c.sub;
+    plan_.animated = c.animated;
+    ctx_.base_local = c.base_local;
+    classified_ = true;
+  }
+
+  // Classifies (unless adopted), searches every block and writes the file, not yet verified: the block-length
+  // candidates compare these sizes and only the winner is verified (finish), which may raise a few rates.
+  std::vector<std::byte> draft() {
+    if (!classified_) classify();
     clip_ranges();
     ctx_.clip = &clip_;
     ctx_.plan = &plan_;
     ctx_.order = settings_.order;
     ctx_.track_of.assign(plan_.sub.size(), -1);
     for (size_t i = 0; i < plan_.animated.size(); ++i) ctx_.track_of[plan_.animated[i]] = int32_t(i);
-
     results_.resize(plan_.blocks);
     blocks_.resize(plan_.blocks);
     floors_.assign(plan_.blocks, {});
     std::vector<uint32_t> todo(plan_.blocks);
     for (uint32_t b = 0; b < plan_.blocks; ++b) todo[b] = b;
-    const ScalarParts scalars = encode_scalars(clip_, plan_.blocks, plan_.block_frames);
-    std::vector<std::byte> file;
-    uint32_t rounds = 0;
-    Worst worst;
+    scalars_ = encode_scalars(clip_, plan_.blocks, plan_.block_frames);
     // The metric record (FORMAT.md record 5) for every metric but the joint metric, so that files made with it
     // stay the bytes they were before the record existed. Its figures need the final verification, and go only
     // in files that embed the skeleton (a --no-skeleton file is the engine's lean form: 3 bytes, not 9 or 13).
-    MetricRecord record;
-    record.kind = metric_.kind();
-    const MetricRecord* with_record = record.kind == MetricKind::Joint ? nullptr : &record;
+    record_.kind = metric_.kind();
+    return search(todo);
+  }
+
+  // Verifies the drafted file, searches violating blocks again with raised floors until none is left, and
+  // returns the final file.
+  std::vector<std::byte> finish(std::vector<std::byte> file, CompressStats* stats) {
+    uint32_t rounds = 0;
+    Worst worst;
     for (;; ++rounds) {
-      parallel_for(uint32_t(todo.size()), settings_, [&](uint32_t i) {
-        const uint32_t b = todo[i];
-        results_[b] = search_block(ctx_, b, floors_[b]);
-        const uint32_t frames = std::min(plan_.block_frames, plan_.frames - b * plan_.block_frames);
-        blocks_[b] = write_block(plan_, frames, results_[b].tracks, results_[b].samples);
-      });
-      file = write_file(plan_, clip_, settings_, blocks_, with_record, scalars);
-      todo = verify(file, worst);
+      const std::vector<uint32_t> todo = verify(file, worst);
       if (todo.empty() || rounds >= 16) break;
+      file = search(todo);
     }
     uint32_t mesh_joint = 0;
     if (settings_.mesh && worst.vertex < settings_.mesh->positions.size()) mesh_joint = settings_.mesh->main_joint(worst.vertex);
-    if (with_record && settings_.embed_skeleton) {
+    if (with_record() && settings_.embed_skeleton) {
+      MetricRecord& record = record_;
       record.has_figures = true;
       const bool mesh = record.kind == MetricKind::Mesh && settings_.mesh;
       record.max_error = float(mesh ? worst.mesh : worst.error);
@@ -165,6 +180,19 @@ class Compressor {
   }
 
  private:
+  const MetricRecord* with_record() const { return record_.kind == MetricKind::Joint ? nullptr : &record_; }
+
+  // Searches the listed blocks (with their floors) and writes the file.
+  std::vector<std::byte> search(const std::vector<uint32_t>& todo) {
+    parallel_for(uint32_t(todo.size()), settings_, [&](uint32_t i) {
+      const uint32_t b = todo[i];
+      results_[b] = search_block(ctx_, b, floors_[b]);
+      const uint32_t frames = std::min(plan_.block_frames, plan_.frames - b * plan_.block_frames);
+      blocks_[b] = write_block(plan_, frames, results_[b].tracks, results_[b].samples);
+    });
+    return write_file(plan_, clip_, settings_, blocks_, with_record(), scalars_);
+  }
+
   // Decides, sub-track by sub-track from the root, which can be dropped (rest pose) or stored once
   // (constant), by measuring the error that choice causes over the whole clip, with earlier decisions applied.
   void classify() {
@@ -401,6 +429,9 @@ class Compressor {
   std::vector<BlockResult> results_;
   std::vector<std::vector<uint8_t>> blocks_;
   std::vector<std::vector<uint8_t>> floors_;
+  ScalarParts scalars_;
+  MetricRecord record_;
+  bool classified_ = false;
 };
 
 // The block lengths to try (the smallest file wins, the first on a tie). A clip of up to 64 frames also tries
@@ -449,15 +480,20 @@ std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settin
                       clip.name.empty() ? "mesh" : clip.name + ": mesh");
   std::optional<Metric> joint_metric;
   if (metric.kind() != MetricKind::Joint) joint_metric.emplace(clip.skeleton, clip.joint_error, MetricKind::Joint);
-  std::vector<std::byte> out;
+  // Every candidate block length is drafted (searched, not verified) over one classification; the smallest
+  // draft wins (the first on a tie) and only it is verified and repaired.
+  std::unique_ptr<Compressor> best;
+  std::vector<std::byte> best_file;
   for (uint32_t frames : block_lengths(clip.frame_count, settings.block_frames)) {
-    CompressStats s;
-    std::vector<std::byte> file = Compressor(clip, settings, metric, joint_metric ? &*joint_metric : nullptr, hierarchy,
-                                             frames).run(stats ? &s : nullptr);
-    if (!out.empty() && file.size() >= out.size()) continue;
-    out = std::move(file);
-    if (stats) *stats = s;
+    auto c = std::make_unique<Compressor>(clip, settings, metric, joint_metric ? &*joint_metric : nullptr, hierarchy,
+                                          frames);
+    if (best) c->adopt(best->classification());
+    std::vector<std::byte> file = c->draft();
+    if (best && file.size() >= best_file.size()) continue;
+    best = std::move(c);
+    best_file = std::move(file);
   }
+  std::vector<std::byte> out = best->finish(std::move(best_file), stats);
   if (stats) stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
