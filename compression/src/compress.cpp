@@ -30,6 +30,8 @@ constexpr double kSearchMargin = 0.99;
 constexpr double kClassifyBudget = 0.5;
 // Clips up to this many frames try block lengths other than 16 (block_lengths()).
 constexpr uint32_t kAutoBlockClipFrames = 64;
+// Frames x joints up to which the classification keeps every frame's object poses (2 x 80 bytes each: 42 MB).
+constexpr size_t kClassifyCacheEntries = size_t(1) << 18;
 
 Transform with_sub(Transform t, uint32_t s, const float* v) {
   if (s == kRotation) t.rotation = {v[0], v[1], v[2], v[3]};
@@ -200,8 +202,19 @@ class Compressor {
     // An additive clip's dropped sub-tracks play as the identity, any other's as the rest pose.
     if (clip_.additive) ctx_.base_local.assign(n, Transform{});
     else ctx_.base_local.assign(clip_.skeleton.rest.begin(), clip_.skeleton.rest.end());
-    std::vector<float> candidate(4);
-    for (uint32_t j = 0; j < n; ++j)
+    // Object poses of every frame, raw and with the decisions so far, when they fit in kClassifyCacheEntries: a
+    // joint's ancestors are then never composed again per candidate (short clips spent most of their
+    // classification there). Larger clips compose them per frame as they go; the arithmetic is the same.
+    const auto& parents = clip_.skeleton.parents;
+    cached_ = size_t(plan_.frames) * n <= kClassifyCacheEntries;
+    if (cached_) {
+      raw_cache_.resize(size_t(plan_.frames) * n);
+      lossy_cache_.resize(size_t(plan_.frames) * n);
+      for (uint32_t f = 0; f < plan_.frames; ++f)
+        compose_all(parents, [&](uint32_t k) { return over_base(ctx_.additive_base, k, qmath::widen(clip_.at(f, k))); },
+                    &raw_cache_[size_t(f) * n], true);
+    }
+    for (uint32_t j = 0; j < n; ++j) {
       for (uint32_t s = 0; s < 3; ++s) {
         TrackPlan& sub = plan_.sub[size_t(j) * 3 + s];
         // The runtime plays a dropped sub-track as the base (rest pose or identity) itself: the candidate.
@@ -221,6 +234,16 @@ class Compressor {
         sub.kind = kAnimated;
         plan_.animated.push_back(j * 3 + s);
       }
+      if (cached_)  // joint j is decided: its lossy object pose is final
+        for (uint32_t f = 0; f < plan_.frames; ++f) {
+          const int32_t p = parents[j];
+          DTransform* o = &lossy_cache_[size_t(f) * n];
+          o[j] = codec::compose(p < 0 ? nullptr : &o[size_t(p)],
+                                over_base(ctx_.additive_base, j, qmath::widen(decided(f, j))), false);
+        }
+    }
+    raw_cache_ = {};
+    lossy_cache_ = {};
   }
 
   // A constant's value: the midpoint of each component's range, or the normalised mean rotation.
@@ -263,23 +286,35 @@ class Compressor {
       same = std::equal(x, x + width, v);
     }
     if (same) return true;
-    (void)n;
     const auto& parents = clip_.skeleton.parents;
-    ancestors_.clear();
-    for (int32_t k = parents[j]; k >= 0; k = parents[size_t(k)]) ancestors_.push_back(uint32_t(k));
-    std::reverse(ancestors_.begin(), ancestors_.end());
+    if (!cached_) {
+      ancestors_.clear();
+      for (int32_t k = parents[j]; k >= 0; k = parents[size_t(k)]) ancestors_.push_back(uint32_t(k));
+      std::reverse(ancestors_.begin(), ancestors_.end());
+    }
     const std::span<const uint32_t> tree = hierarchy_.subtree(j);
     for (uint32_t f = 0; f < plan_.frames; ++f) {
       auto raw = [&](uint32_t k) { return over_base(ctx_.additive_base, k, qmath::widen(clip_.at(f, k))); };
       auto lossy = [&](uint32_t k) {
         return over_base(ctx_.additive_base, k, qmath::widen(k == j ? with_sub(decided(f, k), s, v) : decided(f, k)));
       };
-      compose_joints(parents, ancestors_, raw, raw_.data(), true);
-      compose_joints(parents, ancestors_, lossy, lossy_.data(), false);
+      // The ancestors' object poses, raw and as decided: from the cache, or composed now.
+      const DTransform* raw_up = raw_.data();
+      const DTransform* lossy_up = lossy_.data();
+      if (cached_) {
+        raw_up = &raw_cache_[size_t(f) * n];
+        lossy_up = &lossy_cache_[size_t(f) * n];
+      } else {
+        compose_joints(parents, ancestors_, raw, raw_.data(), true);
+        compose_joints(parents, ancestors_, lossy, lossy_.data(), false);
+      }
       for (uint32_t k : tree) {
         const int32_t p = parents[k];
-        raw_[k] = codec::compose(p < 0 ? nullptr : &raw_[size_t(p)], raw(k), true);
-        lossy_[k] = codec::compose(p < 0 ? nullptr : &lossy_[size_t(p)], lossy(k), false);
+        const bool top = k == j;  // the subtree's root composes with its ancestors
+        const DTransform* rp = p < 0 ? nullptr : top ? &raw_up[size_t(p)] : &raw_[size_t(p)];
+        const DTransform* lp = p < 0 ? nullptr : top ? &lossy_up[size_t(p)] : &lossy_[size_t(p)];
+        raw_[k] = cached_ ? raw_up[k] : codec::compose(rp, raw(k), true);
+        lossy_[k] = codec::compose(lp, lossy(k), false);
         const double limit = ctx_.threshold[k] * kClassifyBudget;
         if (max_error_sq(raw_[k], lossy_[k], metric_.search_points(k)) > limit * limit) return false;
       }
@@ -423,6 +458,8 @@ class Compressor {
   const Metric* joint_metric_;
   const Hierarchy& hierarchy_;
   std::vector<DTransform> raw_, lossy_;  // classification's object poses
+  bool cached_ = false;
+  std::vector<DTransform> raw_cache_, lossy_cache_;  // frame-major object poses (classify())
   std::vector<uint32_t> ancestors_;
   Plan plan_;
   SearchContext ctx_;
