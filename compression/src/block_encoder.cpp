@@ -37,8 +37,10 @@ uint32_t kept_component(bool rotation, uint32_t dropped, uint32_t k) { return ro
 
 void encode_track(const TrackPlan& sub, bool rotation, const BlockSamples& s, uint32_t frames, uint32_t rate,
                   EncodedTrack& out) {
-  out = EncodedTrack{};
+  // Only what the rate leaves unwritten is cleared: the record and widths (the samples past `frames` are never read).
   out.rate = rate;
+  std::fill(std::begin(out.bits), std::end(out.bits), uint8_t(0));
+  std::fill(std::begin(out.record), std::end(out.record), uint8_t(0));
   uint32_t comp[3];
   float vmin[3], vmax[3];
   for (uint32_t k = 0; k < 3; ++k) {
@@ -117,11 +119,14 @@ namespace {
 struct BitWriter {
   std::vector<uint8_t>& out;
   uint64_t bit = 0;
+  // The low `bits` bits of value, least significant first, a byte at a time.
   void put(uint32_t value, uint32_t bits) {
-    for (uint32_t i = 0; i < bits; ++i, ++bit) {
-      if ((bit >> 3) >= out.size()) out.push_back(0);
-      if ((value >> i) & 1u) out[bit >> 3] |= uint8_t(1u << (bit & 7));
-    }
+    if (bits == 0) return;
+    const uint64_t end = bit + bits;
+    if (((end + 7) >> 3) > out.size()) out.resize((end + 7) >> 3, 0);
+    uint64_t v = (uint64_t(value) & ((uint64_t(1) << bits) - 1)) << (bit & 7);
+    for (size_t at = bit >> 3; v; ++at, v >>= 8) out[at] |= uint8_t(v);
+    bit = end;
   }
 };
 
