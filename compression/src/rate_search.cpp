@@ -40,9 +40,12 @@ class BlockSearch {
     local_.resize(size_t(frames_) * joints_);
     object_.resize(size_t(frames_) * joints_);
     scratch_.resize(size_t(frames_) * joints_);
-    std::vector<DTransform> raw(joints_);
+    raw_object_.resize(size_t(frames_) * joints_);
+    scratch_local_.resize(size_t(frames_) * joints_);
+    compensate_ = ctx_.compensate && ctx_.additive_base.empty();
     for (uint32_t f = 0; f < frames_; ++f) {
-      compose_all(parents_, [&](uint32_t k) { return lift(k, qmath::widen(clip_.at(first_ + f, k))); }, raw.data(), true);
+      DTransform* raw = &raw_object_[size_t(f) * joints_];
+      compose_all(parents_, [&](uint32_t k) { return lift(k, qmath::widen(clip_.at(first_ + f, k))); }, raw, true);
       for (uint32_t j = 0; j < joints_; ++j) {
         const Placement x = placement(raw[j]);
         DVec3* out = &raw_point_[size_t(f) * points_ + ctx_.point_first[j]];
@@ -85,12 +88,107 @@ class BlockSearch {
     // local minimum.
     for (uint32_t i : order)
       while (rate_[i] > lowest(i) && try_rate(i, rate_[i] - 1)) set_rate(i, rate_[i] - 1);
+    if (ctx_.exchange && !compensate_) exchange(order, lowest);
     return std::move(result_);
   }
 
  private:
   // What the metric sees of joint k's local transform (an additive clip: applied over its base).
   DTransform lift(uint32_t k, const DTransform& x) const { return over_base(ctx_.additive_base, k, x); }
+
+  static qmath::DQuat conj(const qmath::DQuat& q) { return {-q.x, -q.y, -q.z, q.w}; }
+
+  // Rate of joint k's sub-track s: an animated track's current rate, else kRateCount (not animated).
+  uint32_t rate_of(uint32_t k, uint32_t s) const {
+    const int32_t t = ctx_.track_of[size_t(k) * 3 + s];
+    return t < 0 ? kRateCount : rate_[size_t(t)];
+  }
+
+  // The rotation joint k's track can store nearest to q: its kept components clamped to the clip range, the
+  // dropped one rebuilt (what quantising it at a high rate would give).
+  qmath::DQuat reachable(uint32_t k, const qmath::DQuat& q) const {
+    const uint32_t t = uint32_t(ctx_.track_of[size_t(k) * 3 + kRotation]);
+    const TrackPlan& plan = plan_.sub[size_t(k) * 3 + kRotation];
+    const uint32_t d = result_.samples[t].dropped;
+    double c[4] = {q.x, q.y, q.z, q.w};
+    const double sign = c[d] < 0.0 ? -1.0 : 1.0;
+    double sum = 0.0;
+    for (uint32_t a = 0; a < 4; ++a) {
+      if (a == d) continue;
+      c[a] = std::clamp(sign * c[a], double(plan.range_min[a]), double(plan.range_min[a]) + plan.range_extent[a]);
+      sum += c[a] * c[a];
+    }
+    c[d] = std::sqrt(std::max(0.0, 1.0 - sum));
+    return {c[0], c[1], c[2], c[3]};
+  }
+
+  // The samples track i is quantised from: its raw samples, or for a rotation the local rotation that puts the
+  // joint where the raw clip has it, given its parent as decoded now (its parent's error is then not passed on
+  // to the joint's own orientation and what hangs from it).
+  const BlockSamples& target(uint32_t i) {
+    const uint32_t sub = plan_.animated[i], j = sub / 3;
+    const BlockSamples& raw = result_.samples[i];
+    if (!compensate_ || sub % 3 != kRotation || parents_[j] < 0) return raw;
+    target_.dropped = raw.dropped;
+    const size_t p = size_t(parents_[j]);
+    for (uint32_t f = 0; f < frames_; ++f) {
+      const size_t at = size_t(f) * joints_;
+      const qmath::DQuat q = qmath::mul(conj(object_[at + p].q), raw_object_[at + j].q);
+      const double c[4] = {q.x, q.y, q.z, q.w};
+      const double sign = c[raw.dropped] < 0.0 ? -1.0 : 1.0;
+      for (uint32_t k = 0; k < 4; ++k) target_.v[k][f] = float(sign * c[k]);
+    }
+    return target_;
+  }
+
+  // Sample bits of track i at its current rate.
+  uint64_t cost(uint32_t i) const {
+    const EncodedTrack& t = result_.tracks[i];
+    return t.rate == kRateConstant || t.rate == kRateFloat ? (t.rate == kRateFloat ? 96ull * frames_ : 0ull)
+                                                            : uint64_t(frames_) * (t.bits[0] + t.bits[1] + t.bits[2]);
+  }
+
+  // Third pass: the local minimum spends each joint's budget on whichever track reached it first. Raising a
+  // track one step halves its error for its whole subtree, which may let the tracks of its joint and of its
+  // children step down by more bits than it costs: kept only when the block's sample bits fall.
+  template <typename Lowest>
+  void exchange(const std::vector<uint32_t>& order, const Lowest& lowest) {
+    std::vector<uint32_t> near;
+    std::vector<std::pair<uint32_t, uint32_t>> was;  // (track, rate) before the trial
+    for (uint32_t i : order) {
+      if (rate_[i] >= kRateFloat - 1) continue;
+      const uint32_t j = plan_.animated[i] / 3;
+      near.clear();
+      for (uint32_t k : ctx_.hierarchy->subtree(j)) {
+        if (k != j && parents_[k] != int32_t(j)) continue;
+        for (uint32_t s = 0; s < 3; ++s)
+          if (const int32_t t = ctx_.track_of[size_t(k) * 3 + s]; t >= 0 && uint32_t(t) != i && rate_[size_t(t)] > lowest(uint32_t(t)))
+            near.push_back(uint32_t(t));
+      }
+      if (near.empty()) continue;
+      uint64_t before = cost(i);
+      for (uint32_t t : near) before += cost(t);
+      was.assign(1, {i, rate_[i]});
+      for (uint32_t t : near) was.emplace_back(t, rate_[t]);
+      set_rate(i, rate_[i] + 1);
+      uint64_t after = cost(i);
+      for (uint32_t t : near) {
+        while (rate_[t] > lowest(t) && try_rate(t, rate_[t] - 1)) set_rate(t, rate_[t] - 1);
+        after += cost(t);
+      }
+      if (after < before) continue;
+      for (const auto& [t, r] : was) {
+        if (rate_[t] == r) continue;
+        const uint32_t sub = plan_.animated[t];
+        encode_track(plan_.sub[sub], sub % 3 == kRotation, result_.samples[t], frames_, r, candidate_);
+        apply(t, candidate_, local_);
+        rate_[t] = uint8_t(r);
+        result_.tracks[t] = candidate_;
+      }
+      recompute_subtree(j);
+      last_try_ = ~0u;
+    }
+  }
 
   // Writes an encoding's decoded values into track i's joint in every frame of `local`.
   void apply(uint32_t i, const EncodedTrack& e, std::vector<DTransform>& local) const {
@@ -110,7 +208,7 @@ class BlockSearch {
   // object transforms are left in scratch_ and its encoding in candidate_.
   bool try_rate(uint32_t i, uint32_t rate, double budget = 1.0) {
     const uint32_t sub = plan_.animated[i], j = sub / 3;
-    encode_track(plan_.sub[sub], sub % 3 == kRotation, result_.samples[i], frames_, rate, candidate_);
+    encode_track(plan_.sub[sub], sub % 3 == kRotation, target(i), frames_, rate, candidate_);
     const std::span<const uint32_t> tree = ctx_.hierarchy->subtree(j);
     const Metric& metric = *ctx_.metric;
     for (uint32_t f = 0; f < frames_; ++f) {
@@ -128,7 +226,12 @@ class BlockSearch {
         const int32_t p = parents_[k];
         const DTransform* parent = p < 0 ? nullptr : (k == j ? &object_[at + size_t(p)] : &scratch_[at + size_t(p)]);
         DTransform& o = scratch_[at + k];
-        o = compose(parent, lift(k, k == j ? l : local_[at + k]), false);
+        DTransform& lk = scratch_local_[at + k];
+        lk = k == j ? l : local_[at + k];
+        // A rotation not yet quantised (float) is modelled as what it will be: compensating its parent's error.
+        if (compensate_ && k != j && parent && rate_of(k, kRotation) == kRateFloat)
+          lk.q = reachable(k, qmath::mul(conj(parent->q), raw_object_[at + k].q));
+        o = compose(parent, lift(k, lk), false);
         const std::span<const Metric::Point> points = metric.search_points(k);
         if (points.empty()) continue;
         const double limit = ctx_.threshold[k] * ctx_.threshold[k] * budget * budget;
@@ -148,7 +251,7 @@ class BlockSearch {
       if (!try_rate(i, rate)) {
         // Higher rates of other tracks may be needed; keep the state consistent regardless.
         const uint32_t sub = plan_.animated[i];
-        encode_track(plan_.sub[sub], sub % 3 == kRotation, result_.samples[i], frames_, rate, candidate_);
+        encode_track(plan_.sub[sub], sub % 3 == kRotation, target(i), frames_, rate, candidate_);
         apply(i, candidate_, local_);
         rate_[i] = rate;
         result_.tracks[i] = candidate_;
@@ -160,7 +263,11 @@ class BlockSearch {
     apply(i, candidate_, local_);
     const uint32_t j = plan_.animated[i] / 3;
     for (uint32_t f = 0; f < frames_; ++f)
-      for (uint32_t k : ctx_.hierarchy->subtree(j)) object_[size_t(f) * joints_ + k] = scratch_[size_t(f) * joints_ + k];
+      for (uint32_t k : ctx_.hierarchy->subtree(j)) {
+        object_[size_t(f) * joints_ + k] = scratch_[size_t(f) * joints_ + k];
+        if (compensate_ && k != j && rate_of(k, kRotation) == kRateFloat)
+          local_[size_t(f) * joints_ + k].q = scratch_local_[size_t(f) * joints_ + k].q;
+      }
     rate_[i] = rate;
     result_.tracks[i] = candidate_;
     last_try_ = ~0u;
@@ -185,6 +292,9 @@ class BlockSearch {
   std::vector<DVec3> raw_point_;  // frame-major: every joint's search points, as ctx_.point_first lays them out
   std::vector<DTransform> local_, object_, scratch_;
   EncodedTrack candidate_;
+  BlockSamples target_;
+  bool compensate_ = false;
+  std::vector<DTransform> raw_object_, scratch_local_;  // frame-major: raw object poses; try_rate's locals
   uint32_t last_try_ = ~0u;
 };
 

@@ -19,7 +19,9 @@ struct SearchContext {
   std::vector<double> threshold;                // per joint, metres, with the search's safety margin
   std::vector<DTransform> additive_base;        // per joint: the pose an additive clip is measured over, or empty
   SearchOrder order = SearchOrder::RootToLeaf;
-  double first_pass_budget = 0.8;               // share of each threshold the first pass may spend (measured best)
+  double first_pass_budget = 0.8;
+  bool exchange = true;
+  bool compensate = true;               // share of each threshold the first pass may spend (measured best)
 };
 
 // Per-block state: the samples of every animated track, and the chosen rates and encodings.
