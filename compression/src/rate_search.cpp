@@ -122,15 +122,39 @@ class BlockSearch {
     return {c[0], c[1], c[2], c[3]};
   }
 
+  // The translation joint k's track can store nearest to t: clamped to the clip range.
+  DVec3 reachable(uint32_t k, const DVec3& t) const {
+    const TrackPlan& plan = plan_.sub[size_t(k) * 3 + kTranslation];
+    double c[3] = {t.x, t.y, t.z};
+    for (uint32_t a = 0; a < 3; ++a)
+      c[a] = std::clamp(c[a], double(plan.range_min[a]), double(plan.range_min[a]) + plan.range_extent[a]);
+    return {c[0], c[1], c[2]};
+  }
+
+  // The local translation that puts a joint at object position p under `parent` (a zero scale leaves it as is).
+  static DVec3 local_position(const DTransform& parent, const DVec3& p) {
+    const DVec3 d = qmath::rotate(conj(parent.q), {p.x - parent.t.x, p.y - parent.t.y, p.z - parent.t.z});
+    auto div = [](double a, double b) { return b != 0.0 ? a / b : a; };
+    return {div(d.x, parent.s.x), div(d.y, parent.s.y), div(d.z, parent.s.z)};
+  }
+
   // The samples track i is quantised from: its raw samples, or for a rotation the local rotation that puts the
   // joint where the raw clip has it, given its parent as decoded now (its parent's error is then not passed on
   // to the joint's own orientation and what hangs from it).
   const BlockSamples& target(uint32_t i) {
     const uint32_t sub = plan_.animated[i], j = sub / 3;
     const BlockSamples& raw = result_.samples[i];
-    if (!compensate_ || sub % 3 != kRotation || parents_[j] < 0) return raw;
+    if (!compensate_ || sub % 3 == kScale || parents_[j] < 0) return raw;
     target_.dropped = raw.dropped;
     const size_t p = size_t(parents_[j]);
+    if (sub % 3 == kTranslation) {
+      for (uint32_t f = 0; f < frames_; ++f) {
+        const size_t at = size_t(f) * joints_;
+        const DVec3 t = local_position(object_[at + p], raw_object_[at + j].t);
+        target_.v[0][f] = float(t.x), target_.v[1][f] = float(t.y), target_.v[2][f] = float(t.z);
+      }
+      return target_;
+    }
     for (uint32_t f = 0; f < frames_; ++f) {
       const size_t at = size_t(f) * joints_;
       const qmath::DQuat q = qmath::mul(conj(object_[at + p].q), raw_object_[at + j].q);
@@ -231,6 +255,8 @@ class BlockSearch {
         // A rotation not yet quantised (float) is modelled as what it will be: compensating its parent's error.
         if (compensate_ && k != j && parent && rate_of(k, kRotation) == kRateFloat)
           lk.q = reachable(k, qmath::mul(conj(parent->q), raw_object_[at + k].q));
+        if (compensate_ && k != j && parent && rate_of(k, kTranslation) == kRateFloat)
+          lk.t = reachable(k, local_position(*parent, raw_object_[at + k].t));
         o = compose(parent, lift(k, lk), false);
         const std::span<const Metric::Point> points = metric.search_points(k);
         if (points.empty()) continue;
@@ -267,6 +293,8 @@ class BlockSearch {
         object_[size_t(f) * joints_ + k] = scratch_[size_t(f) * joints_ + k];
         if (compensate_ && k != j && rate_of(k, kRotation) == kRateFloat)
           local_[size_t(f) * joints_ + k].q = scratch_local_[size_t(f) * joints_ + k].q;
+        if (compensate_ && k != j && rate_of(k, kTranslation) == kRateFloat)
+          local_[size_t(f) * joints_ + k].t = scratch_local_[size_t(f) * joints_ + k].t;
       }
     rate_[i] = rate;
     result_.tracks[i] = candidate_;
