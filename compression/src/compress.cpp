@@ -30,8 +30,9 @@ constexpr double kSearchMargin = 0.99;
 constexpr double kClassifyBudget = 0.5;
 // Clips up to this many frames try block lengths other than 16 (block_lengths()).
 constexpr uint32_t kAutoBlockClipFrames = 64;
-// Frames x joints up to which the classification keeps every frame's object poses (2 x 80 bytes each: 42 MB).
-constexpr size_t kClassifyCacheEntries = size_t(1) << 18;
+// Frames x joints up to which the classification keeps every frame's object poses (2 x 80 bytes each: 5 MB).
+// Short clips spend their classification composing ancestors; on long ones the pages cost more than it saves.
+constexpr size_t kClassifyCacheEntries = size_t(1) << 15;
 
 Transform with_sub(Transform t, uint32_t s, const float* v) {
   if (s == kRotation) t.rotation = {v[0], v[1], v[2], v[3]};
@@ -126,7 +127,7 @@ class Compressor {
     ctx_.order = settings_.order;
     ctx_.track_of.assign(plan_.sub.size(), -1);
     for (size_t i = 0; i < plan_.animated.size(); ++i) ctx_.track_of[plan_.animated[i]] = int32_t(i);
-    results_.resize(plan_.blocks);
+    rates_.resize(plan_.blocks);
     blocks_.resize(plan_.blocks);
     floors_.assign(plan_.blocks, {});
     std::vector<uint32_t> todo(plan_.blocks);
@@ -188,9 +189,11 @@ class Compressor {
   std::vector<std::byte> search(const std::vector<uint32_t>& todo) {
     parallel_for(uint32_t(todo.size()), settings_, [&](uint32_t i) {
       const uint32_t b = todo[i];
-      results_[b] = search_block(ctx_, b, floors_[b]);
+      const BlockResult r = search_block(ctx_, b, floors_[b]);
       const uint32_t frames = std::min(plan_.block_frames, plan_.frames - b * plan_.block_frames);
-      blocks_[b] = write_block(plan_, frames, results_[b].tracks, results_[b].samples);
+      blocks_[b] = write_block(plan_, frames, r.tracks, r.samples);
+      rates_[b].resize(r.tracks.size());  // all a repair needs of the search (the samples are large)
+      for (size_t i = 0; i < r.tracks.size(); ++i) rates_[b][i] = uint8_t(r.tracks[i].rate);
     });
     return write_file(plan_, clip_, settings_, blocks_, with_record(), scalars_);
   }
@@ -438,14 +441,14 @@ class Compressor {
         std::vector<uint8_t>& floor = floors_[target];
         if (floor.empty()) {
           floor.resize(plan_.animated.size());
-          for (size_t i = 0; i < floor.size(); ++i) floor[i] = uint8_t(results_[target].tracks[i].rate);
+          for (size_t i = 0; i < floor.size(); ++i) floor[i] = rates_[target][i];
         }
         // Every animated track of the joint and its ancestors.
         for (uint32_t j : bad[b])
           for (int32_t k = int32_t(j); k >= 0; k = parents[size_t(k)])
             for (uint32_t s = 0; s < 3; ++s)
               if (const int32_t i = ctx_.track_of[size_t(k) * 3 + s]; i >= 0)
-                floor[size_t(i)] = uint8_t(std::min<uint32_t>(kRateFloat, results_[target].tracks[size_t(i)].rate + 1));
+                floor[size_t(i)] = uint8_t(std::min<uint32_t>(kRateFloat, rates_[target][size_t(i)] + 1u));
         if (redo.empty() || redo.back() != target) redo.push_back(target);
       }
     }
@@ -463,7 +466,7 @@ class Compressor {
   std::vector<uint32_t> ancestors_;
   Plan plan_;
   SearchContext ctx_;
-  std::vector<BlockResult> results_;
+  std::vector<std::vector<uint8_t>> rates_;  // per block: the searched rate of every animated track
   std::vector<std::vector<uint8_t>> blocks_;
   std::vector<std::vector<uint8_t>> floors_;
   ScalarParts scalars_;

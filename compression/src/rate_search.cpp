@@ -9,6 +9,18 @@ using namespace format;
 
 namespace {
 
+// Per-thread buffers of a block's search, reused from block to block (every entry is written before it is read),
+// so a block allocates and clears none of them.
+struct Workspace {
+  std::vector<DVec3> raw_point;
+  std::vector<DTransform> local, object, scratch, raw_object, scratch_local;
+};
+
+Workspace& workspace() {
+  thread_local Workspace w;
+  return w;
+}
+
 class BlockSearch {
  public:
   BlockSearch(const SearchContext& ctx, uint32_t b)
@@ -72,23 +84,21 @@ class BlockSearch {
     auto lowest = [&](uint32_t i) -> uint32_t { return floor.empty() ? 0u : floor[i]; };
 
     // First pass: each track in turn takes the lowest rate that keeps its subtree within a share of the
-    // bounds, given the tracks already decided and full precision for the rest. The share leaves room for the
-    // tracks decided after it.
+    // bounds, given the tracks already decided and, for the rest, full precision compensating their parents.
+    // The share leaves room for the tracks decided after it. The rates are tried upwards from the lowest: a
+    // rate too low fails within a frame or two, while every success evaluates the whole subtree at every frame
+    // (a bisection made 2.8 successes a track, this makes one; it also finds the lowest rate where the error
+    // is not monotonic in the rate).
     for (uint32_t i : order) {
-      uint32_t lo = lowest(i), hi = kRateFloat;
-      while (lo < hi) {
-        const uint32_t mid = (lo + hi) / 2;
-        if (try_rate(i, mid, ctx_.first_pass_budget)) hi = mid;
-        else lo = mid + 1;
-      }
-      if (lo != rate_[i]) set_rate(i, lo);
+      uint32_t r = lowest(i);
+      while (r < kRateFloat && !try_rate(i, r, ctx_.first_pass_budget)) ++r;
+      if (r != rate_[i]) set_rate(i, r);
     }
-    // Second pass: lower each track a step at a time while everything stays within bounds. Lowering a rate
-    // only ever adds error elsewhere, so a track that cannot step down now never can: one sweep reaches the
-    // local minimum.
+    // Second pass: lower each track a step at a time while everything stays within bounds. One sweep: a
+    // second one, re-encoding every track against its parent as finally decoded, saved 0.24% for 20% more
+    // time (docs/codec.md).
     for (uint32_t i : order)
       while (rate_[i] > lowest(i) && try_rate(i, rate_[i] - 1)) set_rate(i, rate_[i] - 1);
-    if (ctx_.exchange && !compensate_) exchange(order, lowest);
     return std::move(result_);
   }
 
@@ -138,9 +148,11 @@ class BlockSearch {
     return {div(d.x, parent.s.x), div(d.y, parent.s.y), div(d.z, parent.s.z)};
   }
 
-  // The samples track i is quantised from: its raw samples, or for a rotation the local rotation that puts the
-  // joint where the raw clip has it, given its parent as decoded now (its parent's error is then not passed on
-  // to the joint's own orientation and what hangs from it).
+  // The samples track i is quantised from: for a rotation or translation, the local value that puts the joint
+  // where the raw clip has it, given its parent as decoded now, so that the parent's error is not passed on to
+  // the joint and what hangs from it (a parent's rotation error then moves its children by its own bone's
+  // length, not by the lever arm to the farthest leaf); scales and roots, their raw samples. The format is
+  // unchanged: only the stored values differ.
   const BlockSamples& target(uint32_t i) {
     const uint32_t sub = plan_.animated[i], j = sub / 3;
     const BlockSamples& raw = result_.samples[i];
@@ -163,55 +175,6 @@ class BlockSearch {
       for (uint32_t k = 0; k < 4; ++k) target_.v[k][f] = float(sign * c[k]);
     }
     return target_;
-  }
-
-  // Sample bits of track i at its current rate.
-  uint64_t cost(uint32_t i) const {
-    const EncodedTrack& t = result_.tracks[i];
-    return t.rate == kRateConstant || t.rate == kRateFloat ? (t.rate == kRateFloat ? 96ull * frames_ : 0ull)
-                                                            : uint64_t(frames_) * (t.bits[0] + t.bits[1] + t.bits[2]);
-  }
-
-  // Third pass: the local minimum spends each joint's budget on whichever track reached it first. Raising a
-  // track one step halves its error for its whole subtree, which may let the tracks of its joint and of its
-  // children step down by more bits than it costs: kept only when the block's sample bits fall.
-  template <typename Lowest>
-  void exchange(const std::vector<uint32_t>& order, const Lowest& lowest) {
-    std::vector<uint32_t> near;
-    std::vector<std::pair<uint32_t, uint32_t>> was;  // (track, rate) before the trial
-    for (uint32_t i : order) {
-      if (rate_[i] >= kRateFloat - 1) continue;
-      const uint32_t j = plan_.animated[i] / 3;
-      near.clear();
-      for (uint32_t k : ctx_.hierarchy->subtree(j)) {
-        if (k != j && parents_[k] != int32_t(j)) continue;
-        for (uint32_t s = 0; s < 3; ++s)
-          if (const int32_t t = ctx_.track_of[size_t(k) * 3 + s]; t >= 0 && uint32_t(t) != i && rate_[size_t(t)] > lowest(uint32_t(t)))
-            near.push_back(uint32_t(t));
-      }
-      if (near.empty()) continue;
-      uint64_t before = cost(i);
-      for (uint32_t t : near) before += cost(t);
-      was.assign(1, {i, rate_[i]});
-      for (uint32_t t : near) was.emplace_back(t, rate_[t]);
-      set_rate(i, rate_[i] + 1);
-      uint64_t after = cost(i);
-      for (uint32_t t : near) {
-        while (rate_[t] > lowest(t) && try_rate(t, rate_[t] - 1)) set_rate(t, rate_[t] - 1);
-        after += cost(t);
-      }
-      if (after < before) continue;
-      for (const auto& [t, r] : was) {
-        if (rate_[t] == r) continue;
-        const uint32_t sub = plan_.animated[t];
-        encode_track(plan_.sub[sub], sub % 3 == kRotation, result_.samples[t], frames_, r, candidate_);
-        apply(t, candidate_, local_);
-        rate_[t] = uint8_t(r);
-        result_.tracks[t] = candidate_;
-      }
-      recompute_subtree(j);
-      last_try_ = ~0u;
-    }
   }
 
   // Writes an encoding's decoded values into track i's joint in every frame of `local`.
@@ -317,12 +280,16 @@ class BlockSearch {
   size_t points_ = 0;  // search points per frame, all joints
   BlockResult result_;
   std::vector<uint8_t> rate_;
-  std::vector<DVec3> raw_point_;  // frame-major: every joint's search points, as ctx_.point_first lays them out
-  std::vector<DTransform> local_, object_, scratch_;
+  Workspace& ws_ = workspace();
+  std::vector<DVec3>& raw_point_ = ws_.raw_point;  // frame-major: every joint's search points (ctx_.point_first)
+  std::vector<DTransform>& local_ = ws_.local;     // frame-major, as below
+  std::vector<DTransform>& object_ = ws_.object;
+  std::vector<DTransform>& scratch_ = ws_.scratch;
   EncodedTrack candidate_;
   BlockSamples target_;
   bool compensate_ = false;
-  std::vector<DTransform> raw_object_, scratch_local_;  // frame-major: raw object poses; try_rate's locals
+  std::vector<DTransform>& raw_object_ = ws_.raw_object;  // raw object poses
+  std::vector<DTransform>& scratch_local_ = ws_.scratch_local;  // try_rate's locals
   uint32_t last_try_ = ~0u;
 };
 
