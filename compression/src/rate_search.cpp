@@ -9,6 +9,14 @@ using namespace format;
 
 namespace {
 
+// The share of each threshold the first pass lets a track spend, by the joints its error reaches (its joint's
+// subtree): 0.95 for a leaf, 0.08 less per doubling, at least 0.45. A track that reaches many joints takes less
+// of a budget that every one of them shares; with one share for all, 0.8 was best and this saves 2.4% on the
+// long clips (docs/codec.md, section 5).
+double first_pass_budget(uint32_t subtree_joints) {
+  return std::clamp(0.95 - 0.08 * std::log2(double(subtree_joints)), 0.45, 0.95);
+}
+
 // Per-thread buffers of a block's search, reused from block to block (every entry is written before it is read),
 // so a block allocates and clears none of them.
 struct Workspace {
@@ -84,14 +92,15 @@ class BlockSearch {
     auto lowest = [&](uint32_t i) -> uint32_t { return floor.empty() ? 0u : floor[i]; };
 
     // First pass: each track in turn takes the lowest rate that keeps its subtree within a share of the
-    // bounds, given the tracks already decided and, for the rest, full precision compensating their parents.
-    // The share leaves room for the tracks decided after it. The rates are tried upwards from the lowest: a
-    // rate too low fails within a frame or two, while every success evaluates the whole subtree at every frame
-    // (a bisection made 2.8 successes a track, this makes one; it also finds the lowest rate where the error
-    // is not monotonic in the rate).
+    // bounds (first_pass_budget), given the tracks already decided and, for the rest, full precision
+    // compensating their parents. The share leaves room for the tracks decided after it. The rates are tried
+    // upwards from the lowest: a rate too low fails within a frame or two, while every success evaluates the
+    // whole subtree at every frame (a bisection made 2.8 successes a track, this makes one; it also finds the
+    // lowest rate where the error is not monotonic in the rate).
     for (uint32_t i : order) {
+      const double budget = first_pass_budget(ctx_.hierarchy->size[plan_.animated[i] / 3]);
       uint32_t r = lowest(i);
-      while (r < kRateFloat && !try_rate(i, r, ctx_.first_pass_budget)) ++r;
+      while (r < kRateFloat && !try_rate(i, r, budget)) ++r;
       if (r != rate_[i]) set_rate(i, r);
     }
     // Second pass: lower each track a step at a time while everything stays within bounds. One sweep: a

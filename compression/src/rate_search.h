@@ -19,8 +19,7 @@ struct SearchContext {
   std::vector<double> threshold;                // per joint, metres, with the search's safety margin
   std::vector<DTransform> additive_base;        // per joint: the pose an additive clip is measured over, or empty
   SearchOrder order = SearchOrder::RootToLeaf;
-  double first_pass_budget = 0.8;
-  bool compensate = true;                       // quantise tracks against their decoded parents (rate_search.cpp)               // share of each threshold the first pass may spend (measured best)
+  bool compensate = true;  // quantise tracks against their decoded parents (rate_search.cpp)
 };
 
 // Per-block state: the samples of every animated track, and the chosen rates and encodings.
