@@ -303,6 +303,113 @@ TEST_CASE("viewer: headless renders match the reference images") {
   check_reference(frame_png("viewer_out/ref_cmu", 120), "cmu_01_01_120.png");
 }
 
+// Mean channel difference and pixels off by more than 48, the reference images' tolerance (check_reference).
+bool within_reference_tolerance(const Image& a, const Image& b) {
+  if (a.width != b.width || a.height != b.height) return false;
+  double total = 0.0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) total += std::abs(int(a.rgb[i]) - int(b.rgb[i]));
+  const double mean = total / double(a.rgb.size());
+  const size_t off = differing_pixels(a, b, 48);
+  INFO("mean difference " << mean << ", pixels off by more than 48: " << off);
+  return mean < 1.5 && off <= a.rgb.size() / 3 / 100;
+}
+
+// Values of a flat JSON array field ("name": [a, b, ...]) on one line.
+std::vector<double> json_array(const std::string& line, const std::string& name) {
+  std::vector<double> out;
+  const size_t at = line.find("\"" + name + "\": [");
+  if (at == std::string::npos) return out;
+  std::istringstream in(line.substr(at + name.size() + 5, line.find(']', at) - (at + name.size() + 5)));
+  for (std::string v; std::getline(in, v, ',');) out.push_back(std::stod(v));
+  return out;
+}
+
+// A number field ("name": value) of a JSON text, the first one; NaN when absent.
+double json_field(const std::string& json, const std::string& name) {
+  const size_t at = json.find("\"" + name + "\": ");
+  return at == std::string::npos ? std::nan("") : std::stod(json.substr(at + name.size() + 4));
+}
+
+const std::string kMorphCube =
+    "/usr/share/assimp/models/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf";
+
+TEST_CASE("viewer: the morph cube is deformed by its decoded weights") {
+  animz::test::require_file(kMorphCube);
+  const std::string common = quote(kMorphCube) + " --compress --no-overlay --no-floor --headless --size 160x120 --frames 0:121:60";
+  REQUIRE(run_viewer(common + " --show compressed --out viewer_out/morph", "viewer_out/morph") == 0);
+  REQUIRE(run_viewer(common + " --show raw --out viewer_out/morph_raw", "viewer_out/morph_raw") == 0);
+  const std::string json = read_text("viewer_out/morph/frames.json");
+  CHECK(json.find("\"joints\": 0") != std::string::npos);
+  CHECK(json.find("\"morph_targets\": 2") != std::string::npos);
+  CHECK(json.find("\"name\": \"AnimatedMorphCube/0\", \"components\": 1, \"precision\": 0.001") != std::string::npos);
+
+  // Every frame's decoded weights are within the tracks' precision (0.001) of the raw ones, and the weights
+  // change over the clip.
+  std::vector<std::vector<double>> raw_weights;
+  std::istringstream lines(json);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find("\"frame\": ") == std::string::npos) continue;
+    const std::vector<double> raw = json_array(line, "scalars_raw"), decoded = json_array(line, "scalars_decoded");
+    REQUIRE(raw.size() == 2);
+    REQUIRE(decoded.size() == 2);
+    for (size_t i = 0; i < 2; ++i) CHECK(std::fabs(raw[i] - decoded[i]) <= 0.001);
+    raw_weights.push_back(raw);
+  }
+  REQUIRE(raw_weights.size() == 3);  // frames 0, 60, 120
+  CHECK(raw_weights[0][0] == 0.0);
+  CHECK(raw_weights[1][0] > 0.5);  // frame 60 morphs towards target 0
+
+  // Where the weights differ the picture differs; the decoded weights draw what the raw ones draw, within the
+  // reference tolerance (a weight error of 0.001 moves a vertex by at most 0.1% of the target's 1.9 m).
+  const Image frame0 = load_png(frame_png("viewer_out/morph", 0)), frame60 = load_png(frame_png("viewer_out/morph", 60));
+  CHECK(differing_pixels(frame0, frame60, 24) > size_t(160 * 120) / 50);
+  for (int f : {0, 60, 120}) {
+    INFO("frame " << f << ", decoded against raw weights");
+    CHECK(within_reference_tolerance(load_png(frame_png("viewer_out/morph", f)), load_png(frame_png("viewer_out/morph_raw", f))));
+  }
+  check_reference(frame_png("viewer_out/morph_raw", 60), "morph_cube_60.png");
+}
+
+TEST_CASE("viewer: an additive layer over a base clip, with a weight") {
+  animz::test::require_file(animz::test::kKnight);
+  const std::string base = quote(animz::test::kKnight) + " --clip Idle --no-overlay --no-floor --headless --size 160x120 --frames 0:31:10";
+  const std::string layer = base + " --additive Attack --additive-base Idle@0 --show compressed";
+  REQUIRE(run_viewer(base + " --out viewer_out/idle", "viewer_out/idle") == 0);
+  REQUIRE(run_viewer(layer + " --additive-weight 0 --out viewer_out/additive_0", "viewer_out/additive_0") == 0);
+  REQUIRE(run_viewer(layer + " --additive-weight 0.5 --out viewer_out/additive_05", "viewer_out/additive_05") == 0);
+  REQUIRE(run_viewer(layer + " --out viewer_out/additive_1", "viewer_out/additive_1") == 0);  // weight 1: the default
+
+  for (int f : {0, 10, 20}) {
+    INFO("frame " << f);
+    const Image idle = load_png(frame_png("viewer_out/idle", f));
+    // Weight 0 leaves the base pose as it is, bit for bit (AdditiveJob), so the decoded layer draws the same pixels.
+    CHECK(load_png(frame_png("viewer_out/additive_0", f)).rgb == idle.rgb);
+    CHECK(differing_pixels(load_png(frame_png("viewer_out/additive_1", f)), idle, 24) > size_t(160 * 120) / 100);
+  }
+
+  // The layer was compressed with the knight's mesh metric over Idle@0: base + decoded layer against base + raw
+  // layer stays within 0.1 mm on every vertex at weight 1, about half of that at 0.5, and 0 at weight 0.
+  const std::string json1 = read_text("viewer_out/additive_1/frames.json");
+  CHECK(json1.find("\"additive\": {\"clip\": \"Attack\", \"base\": \"Idle@0\", \"weight\": 1") != std::string::npos);
+  CHECK(json1.find("\"compress_metric\": \"mesh\"") != std::string::npos);
+  CHECK(json_field(json1, "compress_mesh_max_mm") <= 0.1);
+  const auto at0 = frame_records(read_text("viewer_out/additive_0/frames.json"));
+  const auto at05 = frame_records(read_text("viewer_out/additive_05/frames.json"));
+  const auto at1 = frame_records(json1);
+  REQUIRE(at0.size() == 3);
+  REQUIRE(at05.size() == 3);
+  REQUIRE(at1.size() == 3);
+  for (size_t i = 0; i < 3; ++i) {
+    INFO("frame " << at1[i].frame << ": " << at0[i].max_vertex_error_mm << " / " << at05[i].max_vertex_error_mm << " / "
+                  << at1[i].max_vertex_error_mm << " mm at weights 0 / 0.5 / 1");
+    CHECK(at0[i].max_vertex_error_mm == 0.0);
+    CHECK(at1[i].max_vertex_error_mm > 0.0);
+    CHECK(at1[i].max_vertex_error_mm <= 0.1);
+    CHECK(at05[i].max_vertex_error_mm > 0.0);
+    CHECK(at05[i].max_vertex_error_mm < at1[i].max_vertex_error_mm);
+  }
+}
+
 TEST_CASE("viewer: the window build runs under xvfb-run and takes a screenshot") {
   animz::test::require_file(animz::test::kKnight);
   INFO("xvfb-run is part of the project's setup (package xvfb)");
@@ -329,4 +436,13 @@ TEST_CASE("viewer: bad arguments exit 2 and bad files exit 1") {
   CHECK(run_viewer("--frames 3:1 x.gltf --headless", "viewer_out/usage", "", 2) == 2);
   CHECK(run_viewer("--no-such-option x.gltf", "viewer_out/usage", "", 2) == 2);
   CHECK(run_viewer("viewer_out/usage/missing.gltf --headless", "viewer_out/usage", "", 1) == 1);
+  CHECK(run_viewer("x.gltf --additive A --additive-weight 2 --headless", "viewer_out/usage", "", 2) == 2);
+  CHECK(run_viewer("x.gltf --additive A --additive-weight nan --headless", "viewer_out/usage", "", 2) == 2);
+  CHECK(run_viewer("x.gltf --additive-base Idle@0 --headless", "viewer_out/usage", "", 2) == 2);
+  if (fs::exists(animz::test::kKnight)) {
+    const std::string knight = quote(animz::test::kKnight) + " --headless --size 32x32 --frames 1";
+    CHECK(run_viewer(knight + " --additive NoSuchClip", "viewer_out/usage", "", 2) == 2);
+    CHECK(run_viewer(knight + " --additive Attack --additive-base Idle@99", "viewer_out/usage", "", 2) == 2);
+    CHECK(run_viewer(knight + " --additive Attack --additive-base Idle@x", "viewer_out/usage", "", 2) == 2);
+  }
 }

@@ -338,6 +338,7 @@ class Importer {
     if (m_.animations.empty()) out_.notes.push_back(path_ + ": the file has no animations, so no clips");
     load_mesh();
     if (out_.mesh) out_.mesh_skeleton = skeleton_;
+    load_morph_mesh();
     out_.joint_nodes = node_of_joint_;
     return std::move(out_);
   }
@@ -804,6 +805,77 @@ class Importer {
     if (mesh.positions.empty()) return;
     note("the meshes move rigidly with their nodes (no skin)");
     out_.mesh = std::move(mesh);
+  }
+
+  // Import::morph_mesh: every node whose mesh has morph targets, placed by its nodes' rest transforms, its
+  // targets' deltas moved into object space with it (normal deltas by the normal matrix, scaled as the base
+  // normal is when it is normalised). All primitives of a mesh have as many targets (glTF), the first's count.
+  void load_morph_mesh() {
+    MorphMesh morph;
+    morph.mesh.inverse_bind.push_back({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
+    for (size_t i = 0; i < m_.nodes.size(); ++i) {
+      const tinygltf::Node& node = m_.nodes[i];
+      if (node.mesh < 0 || size_t(node.mesh) >= m_.meshes.size() || morph_targets(int(i)) == 0) continue;
+      glm::dmat4 placed(1.0);
+      for (int a = int(i); a >= 0; a = parent_[size_t(a)]) placed = to_matrix(node_trs(a)) * placed;
+      const glm::dmat3 linear(placed), normal_matrix = glm::transpose(glm::inverse(glm::dmat3(placed)));
+      const tinygltf::Mesh& m = m_.meshes[size_t(node.mesh)];
+      const std::vector<std::string> names = gltf::morph_track_names(m_, int(i));
+      const size_t targets = names.size();
+      for (size_t p = 0; p < m.primitives.size(); ++p) {
+        const tinygltf::Primitive& prim = m.primitives[p];
+        const std::string where = "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(p);
+        if (prim.targets.size() != targets)
+          fail(where + ": " + std::to_string(prim.targets.size()) + " morph targets, primitive 0 has " +
+               std::to_string(targets));
+        const size_t first = morph.mesh.positions.size();
+        add_primitive(prim, where, {}, placed, morph.mesh, 0);
+        const size_t count = morph.mesh.positions.size() - first;
+        if (count == 0) continue;  // skipped (noted)
+        const auto nrm = prim.attributes.find("NORMAL");
+        const std::vector<double> base_normals =
+            nrm == prim.attributes.end() ? std::vector<double>{} : g_.read(nrm->second, TINYGLTF_TYPE_VEC3, where + " NORMAL");
+        for (size_t t = 0; t < targets; ++t) {
+          const std::string& track = names[t];
+          auto found = std::find_if(morph.targets.begin(), morph.targets.end(),
+                                    [&](const MorphTarget& x) { return x.track == track; });
+          if (found == morph.targets.end()) {
+            morph.targets.push_back({track, {}, {}});
+            found = morph.targets.end() - 1;
+          }
+          found->position_deltas.resize(morph.mesh.positions.size(), Vec3{0, 0, 0});
+          found->normal_deltas.resize(morph.mesh.positions.size(), Vec3{0, 0, 0});
+          auto deltas = [&](const char* name) {
+            const auto it = prim.targets[t].find(name);
+            if (it == prim.targets[t].end()) return std::vector<double>{};
+            std::vector<double> d = g_.read(it->second, TINYGLTF_TYPE_VEC3, where + " target " + std::to_string(t) + " " + name);
+            if (d.size() != count * 3)
+              fail(where + " target " + std::to_string(t) + " " + name + ": " + std::to_string(d.size() / 3) +
+                   " values for " + std::to_string(count) + " vertices");
+            return d;
+          };
+          const std::vector<double> dp = deltas("POSITION"), dn = deltas("NORMAL");
+          for (size_t v = 0; v < count; ++v) {
+            if (!dp.empty()) {
+              const glm::dvec3 d = linear * glm::dvec3(dp[v * 3], dp[v * 3 + 1], dp[v * 3 + 2]);
+              found->position_deltas[first + v] = {float(d.x), float(d.y), float(d.z)};
+            }
+            if (!dn.empty() && !base_normals.empty()) {
+              const double len =
+                  glm::length(normal_matrix * glm::dvec3(base_normals[v * 3], base_normals[v * 3 + 1], base_normals[v * 3 + 2]));
+              const glm::dvec3 d = normal_matrix * glm::dvec3(dn[v * 3], dn[v * 3 + 1], dn[v * 3 + 2]) / (len > 0.0 ? len : 1.0);
+              found->normal_deltas[first + v] = {float(d.x), float(d.y), float(d.z)};
+            }
+          }
+        }
+      }
+    }
+    if (morph.mesh.positions.empty() || morph.targets.empty()) return;
+    for (MorphTarget& t : morph.targets) {  // targets of nodes added before a later one's vertices
+      t.position_deltas.resize(morph.mesh.positions.size(), Vec3{0, 0, 0});
+      t.normal_deltas.resize(morph.mesh.positions.size(), Vec3{0, 0, 0});
+    }
+    out_.morph_mesh = std::move(morph);
   }
 
   void load_mesh() {

@@ -3,10 +3,14 @@
 #include "naming.h"
 
 #include "compressed_source.h"
+#include "json.h"
+
+#include <animz/compression/additive.h>
 
 #include <animz/compression/file_io.h>
 
 #include <charconv>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -52,6 +56,41 @@ void App::compress_current() {
     status = std::string("compression failed: ") + e.what();
     std::cerr << "animz-view: " << status << "\n";
   }
+}
+
+void App::make_layer(const std::string& additive_name, const std::string& base_spec, float weight) {
+  const auto& clips = session.scene().clips;
+  const size_t additive = clip_from_option(additive_name);
+  // CLIP[@TIME], as the CLI's --additive-base FILE[:CLIP[@TIME]] within the source.
+  std::string base_name = base_spec.empty() ? clips[additive].name : base_spec;
+  double time = 0.0;
+  if (const size_t at = base_name.rfind('@'); at != std::string::npos) {
+    const std::string t = base_name.substr(at + 1);
+    char* end = nullptr;
+    time = std::strtod(t.c_str(), &end);
+    if (t.empty() || end != t.c_str() + t.size() || !std::isfinite(time))
+      throw UsageError("--additive-base " + base_spec + ": '" + t + "' after '@' is not a time in seconds");
+    base_name.resize(at);
+  }
+  const Clip& base = clips[clip_from_option(base_name)];
+  if (time < 0.0 || time > double(base.duration()) + 0.5 / double(base.sample_rate))
+    throw UsageError("--additive-base " + base_spec + ": " + std::to_string(time) + " s is outside clip '" + base.name +
+                     "' (0 to " + std::to_string(base.duration()) + " s)");
+  const std::string spec = base.name + "@" + json_number(time);
+  check_same_skeleton(clips[additive].skeleton, base.skeleton, "additive base " + spec);
+
+  auto layer = std::make_unique<AdditiveLayer>();
+  layer->clip_name = clips[additive].name;
+  layer->base_spec = spec;
+  layer->base = base_pose(base, time, spec);
+  layer->clip = make_additive(clips[additive], layer->base, layer->clip_name);
+  layer->threshold = threshold_mm * 0.001f;
+  layer->weight = weight;
+  std::vector<std::byte> bytes = compress_additive_bytes(layer->clip, layer->base, layer->threshold,
+                                                         session.skinned_mesh(additive), &layer->stats);
+  layer->raw = std::make_unique<RawPoseSource>(layer->clip);
+  layer->lossy = decode_source(std::move(bytes), layer->clip, compressed_label(layer->threshold) + " additive");
+  session.set_layer(std::move(layer));
 }
 
 std::unique_ptr<PoseSource> App::lossy_source(std::vector<std::byte> bytes, const std::string& path, std::string label) {
@@ -100,8 +139,13 @@ std::unique_ptr<App> make_app(const Options& options, int width, int height) {
                                                    std::filesystem::path(options.compressed).filename().string()));
   app->select_clip(clip);
   if (options.compress && !app->session.lossy()) throw Error("clip '" + clips[clip].name + "': " + app->status);
+  if (!options.additive.empty()) {
+    app->make_layer(options.additive, options.additive_base, options.additive_weight);
+    if (!app->session.layer_applies())
+      throw Error("--additive " + options.additive + ": clip '" + clips[clip].name + "' has another skeleton");
+  }
 
-  const bool lossy = app->session.lossy() != nullptr;
+  const bool lossy = app->session.has_lossy();
   app->draw.show = options.show.value_or(lossy ? Show::Both : Show::Raw);
   app->draw.overlay = options.overlay.value_or(lossy);
   app->draw.bones = options.bones.value_or(false);

@@ -44,6 +44,10 @@ struct App {
   // A lossy source over the .animz bytes for the current clip: decoded directly, or streamed with --stream
   // (from path when given, else from memory; headless waits for blocks so that frames are deterministic).
   std::unique_ptr<PoseSource> lossy_source(std::vector<std::byte> bytes, const std::string& path, std::string label);
+  // Makes clip `additive` of the source an additive layer relative to base_spec (CLIP[@TIME] of the source;
+  // empty: the additive clip at 0), compressed at threshold_mm with its error bounded over that base, at
+  // weight. Throws UsageError for an unknown clip or a bad time, Error when the skeletons differ.
+  void make_layer(const std::string& additive, const std::string& base_spec, float weight);
   void frame_camera();
   // Sets the frame size and inset; reframes when they change and auto_frame is on.
   void set_viewport(int width, int height, int inset);

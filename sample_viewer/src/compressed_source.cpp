@@ -3,6 +3,7 @@
 #include <animz/compression/file_io.h>
 #include <animz/runtime/clip_sampler.h>
 #include <animz/runtime/inspect.h>
+#include <animz/runtime/scalar_tracks.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -36,13 +37,31 @@ class CompressedPoseSource final : public PoseSource {
       throw Error(label_ + ": " + std::to_string(view_.joint_count()) + " joints x " +
                   std::to_string(view_.frame_count()) + " frames, but clip '" + clip.name + "' has " +
                   std::to_string(clip.joint_count()) + " x " + std::to_string(clip.frame_count));
-    // The raw clip's rest pose stands in when the file carries no skeleton.
-    check(sampler_.init(view_, {}, view_.has_skeleton() ? std::span<const Transform>{} : clip.skeleton.rest), "init");
+    // The raw clip's rest pose stands in when the file carries no skeleton. A clip of scalar tracks only has
+    // no transform decoder.
     joints_ = clip.joint_count();
+    if (joints_ > 0)
+      check(sampler_.init(view_, {}, view_.has_skeleton() ? std::span<const Transform>{} : clip.skeleton.rest), "init");
+    check(scalars_.init(view_), "scalar tracks");
+    // The file's tracks in the clip's order, by name (as animz verify pairs them).
+    values_.resize(scalars_.value_count());
+    for (const ScalarTrack& track : clip.scalars) {
+      uint32_t found = UINT32_MAX;
+      for (uint32_t i = 0; i < scalars_.track_count(); ++i)
+        if (scalars_.track(i).name == track.name && scalars_.track(i).components == track.components) found = i;
+      if (found == UINT32_MAX) throw Error(label_ + ": no scalar track '" + track.name + "' of clip '" + clip.name + "'");
+      for (uint32_t c = 0; c < track.components; ++c) order_.push_back(scalars_.track(found).first + c);
+    }
   }
 
   void sample(double t, Transform* local) override {
+    if (joints_ == 0) return;
     check(sampler_.sample(t, Looping::Clamp, Rounding::None, std::span<Transform>(local, joints_)), "sample");
+  }
+  void sample_scalars(double t, float* out) override {
+    if (order_.empty()) return;
+    check(scalars_.sample(t, Looping::Clamp, Rounding::None, values_), "scalar sample");
+    for (size_t i = 0; i < order_.size(); ++i) out[i] = values_[order_[i]];
   }
   std::string label() const override { return label_; }
   uint64_t size_bytes() const override { return bytes_.size(); }
@@ -79,6 +98,9 @@ class CompressedPoseSource final : public PoseSource {
   std::string label_;
   ClipView view_;
   ClipSampler sampler_;
+  ScalarTracks scalars_;
+  std::vector<float> values_;     // scalars_'s output, in the file's order
+  std::vector<uint32_t> order_;   // per clip scalar value: its index in values_
   uint32_t joints_ = 0;
   mutable std::vector<float> rates_;  // block_bit_rates(), computed on first use
   mutable bool rates_ready_ = false;
@@ -99,6 +121,16 @@ std::vector<std::byte> compress_bytes(const Clip& clip, float threshold, const S
   for (JointError& e : tuned.joint_error) e.threshold = threshold;
   CompressSettings settings;
   settings.mesh = mesh;  // the mesh metric, as animz compress uses it on a skinned glTF
+  return compress(tuned, settings, stats);
+}
+
+std::vector<std::byte> compress_additive_bytes(const Clip& additive, std::span<const Transform> base, float threshold,
+                                               const SkinnedMesh* mesh, CompressStats* stats) {
+  Clip tuned = additive;
+  for (JointError& e : tuned.joint_error) e.threshold = threshold;
+  CompressSettings settings;
+  settings.mesh = mesh;
+  settings.additive_base = base;  // the bound holds on base * additive, in object space (docs/additive.md)
   return compress(tuned, settings, stats);
 }
 

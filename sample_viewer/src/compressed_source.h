@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,9 @@ std::unique_ptr<PoseSource> open_compressed(const std::string& path, const Clip&
 // mesh metric on mesh when given (the file's own skinned mesh, in the clip's joint indices; not owned).
 std::vector<std::byte> compress_bytes(const Clip& clip, float threshold, const SkinnedMesh* mesh,
                                       CompressStats* stats = nullptr);
+// The same for an additive clip (make_additive) with its error bounded over base (CompressSettings::additive_base).
+std::vector<std::byte> compress_additive_bytes(const Clip& additive, std::span<const Transform> base, float threshold,
+                                               const SkinnedMesh* mesh, CompressStats* stats = nullptr);
 // "animz 0.1 mm": how the panel names a clip compressed in-process.
 std::string compressed_label(float threshold);
 

@@ -26,10 +26,16 @@ namespace {
 using namespace gl;
 
 // Pixel bounds (x0, y0, x1, y1; top-left origin, inclusive-exclusive) of the drawn mesh.
+std::string json_floats(const std::vector<float>& values) {
+  std::string out = "[";
+  for (size_t i = 0; i < values.size(); ++i) out += (i ? ", " : "") + json_float(values[i]);
+  return out + "]";
+}
+
 std::array<int, 4> screen_bounds(const App& app, const glm::mat4& view_proj, int width, int height) {
   const bool lossy = app.draw.show == Show::Compressed && app.frame.has_lossy;
   std::vector<glm::vec3> skinned;
-  skin_positions(app.session.mesh(), lossy ? app.frame.lossy_palette : app.frame.raw_palette, skinned);
+  app.session.drawn_positions(app.frame, lossy, skinned);
   float x0 = float(width), y0 = float(height), x1 = 0.0f, y1 = 0.0f;
   for (const glm::vec3& p : skinned) {
     const glm::vec4 c = view_proj * glm::vec4(p, 1.0f);
@@ -110,9 +116,14 @@ int run_headless(const Options& options) {
     frames_json << (f == begin ? "\n" : ",\n") << "    {\"frame\": " << f << ", \"time\": " << json_number(fig.time)
                 << ", \"image\": " << json_string(name)
                 << ", \"max_joint_error_mm\": " << json_number(fig.max_joint_error * 1000.0)
-                << ", \"worst_joint\": " << json_string(clip.skeleton.names[fig.worst_joint])
+                << ", \"worst_joint\": " << json_string(joint_name(clip, fig.worst_joint))
                 << ", \"worst_joint_index\": " << fig.worst_joint
-                << ", \"max_vertex_error_mm\": " << json_number(fig.max_vertex_error * 1000.0)
+                << ", \"max_vertex_error_mm\": " << json_number(fig.max_vertex_error * 1000.0);
+    if (!clip.scalars.empty())
+      frames_json << ", \"max_scalar_error\": " << json_number(fig.max_scalar_error)
+                  << ", \"scalars_raw\": " << json_floats(app->frame.raw_scalars)
+                  << ", \"scalars_decoded\": " << json_floats(app->frame.lossy_scalars);
+    frames_json
                 << ", \"decode_us\": " << json_number(fig.decode_us) << ", \"render_ms\": " << json_number(ms)
                 << ", \"bbox_px\": [" << box[0] << ", " << box[1] << ", " << box[2] << ", " << box[3] << "]}";
   }
@@ -128,22 +139,47 @@ int run_headless(const Options& options) {
        << ",\n  \"clip_index\": " << app->session.clip_index() << ",\n  \"joints\": " << clip.joint_count()
        << ",\n  \"frame_count\": " << clip.frame_count << ",\n  \"sample_rate\": " << json_float(clip.sample_rate)
        << ",\n  \"vertices\": " << app->session.mesh().positions.size()
+       << ",\n  \"morph_targets\": " << (app->session.morphing() ? app->session.scene().morph_targets.size() : 0)
        << ",\n  \"generated_body\": " << (app->session.scene().mesh_generated[app->session.scene().mesh_of_clip[app->session.clip_index()]] ? "true" : "false")
        << ",\n  \"width\": " << w << ",\n  \"height\": " << h
        << ",\n  \"heat_threshold_mm\": " << json_float(app->draw.heat_threshold * 1000.0f)
        << ",\n  \"lossy\": " << (lossy ? json_string(lossy->label()) : "null")
+       << ",\n  \"has_lossy\": " << (app->session.has_lossy() ? "true" : "false")
        << ",\n  \"raw_bytes\": " << clip.raw_bytes()
        << ",\n  \"compressed_bytes\": " << (lossy ? std::to_string(lossy->size_bytes()) : "null")
        << ",\n  \"streamed\": " << (lossy && lossy->stream_stats().streamed ? "true" : "false")
        << ",\n  \"stream_misses\": " << (lossy ? lossy->stream_stats().misses : 0)
        << ",\n  \"clip_max_error_mm\": "
        << (strip.empty() ? "null" : json_number(*std::max_element(strip.begin(), strip.end()) * 1000.0));
+  // Scalar tracks: each one's precision and largest error over the clip's frames.
+  if (!clip.scalars.empty()) {
+    const std::vector<double>& errors = app->session.scalar_clip_error();
+    json << ",\n  \"scalar_tracks\": [";
+    for (size_t k = 0; k < clip.scalars.size(); ++k)
+      json << (k ? ", " : "") << "{\"name\": " << json_string(clip.scalars[k].name)
+           << ", \"components\": " << clip.scalars[k].components
+           << ", \"precision\": " << json_float(clip.scalars[k].precision)
+           << ", \"max_error\": " << (k < errors.size() ? json_number(errors[k]) : "null") << "}";
+    json << "]";
+  }
+  // The additive layer: what it was made from and of, its bytes, and its compression's verified figures.
+  if (const AdditiveLayer* layer = app->session.layer()) {
+    const CompressStats& s = layer->stats;
+    json << ",\n  \"additive\": {\"clip\": " << json_string(layer->clip_name)
+         << ", \"base\": " << json_string(layer->base_spec) << ", \"weight\": " << json_float(layer->weight)
+         << ", \"threshold_mm\": " << json_float(layer->threshold * 1000.0f)
+         << ", \"raw_bytes\": " << layer->clip.raw_bytes() << ", \"compressed_bytes\": " << layer->lossy->size_bytes()
+         << ", \"compress_metric\": " << json_string(metric_name(s.metric))
+         << ", \"compress_joint_metric_max_mm\": " << json_number(s.joint_metric_error * 1000.0);
+    if (s.metric == MetricKind::Mesh) json << ", \"compress_mesh_max_mm\": " << json_number(s.mesh_max_error * 1000.0);
+    json << "}";
+  }
   // In-process compression (--compress): the metric and both of its verified figures, every frame and midpoint.
   if (app->compressed_here) {
     const CompressStats& s = app->compress_stats;
     json << ",\n  \"compress_metric\": " << json_string(metric_name(s.metric))
          << ",\n  \"compress_joint_metric_max_mm\": " << json_number(s.joint_metric_error * 1000.0)
-         << ",\n  \"compress_joint_metric_worst_joint\": " << json_string(clip.skeleton.names[s.joint_metric_joint]);
+         << ",\n  \"compress_joint_metric_worst_joint\": " << json_string(joint_name(clip, s.joint_metric_joint));
     if (s.metric == MetricKind::Mesh)
       json << ",\n  \"compress_mesh_max_mm\": " << json_number(s.mesh_max_error * 1000.0)
            << ",\n  \"compress_mesh_worst_vertex\": " << s.mesh_worst_vertex;

@@ -24,6 +24,19 @@ void declare(Parser& p, Options& o, std::vector<std::string>& sources) {
   p.positional("SOURCE", "a glTF (.gltf/.glb), BVH (.bvh) or ACL (.acl.sjson) file", &sources, 1);
   p.text("--clip", "NAME|GLOB|INDEX", "the clip to open (default: the first, or the one --compressed was made from)",
          &o.clip);
+  p.text("--additive", "CLIP",
+         "apply CLIP (of SOURCE) as an additive layer over --clip: made relative to --additive-base and\n"
+         "compressed in-process at --threshold with its error bounded over that base (docs/additive.md)",
+         &o.additive);
+  p.text("--additive-base", "CLIP[@TIME]",
+         "the pose the additive layer is made relative to: CLIP of SOURCE at TIME seconds (default: the\n"
+         "--additive clip at 0)",
+         &o.additive_base);
+  p.option("--additive-weight", "W", "the additive layer's weight, 0 to 1 (default 1)", [&o](const std::string& v) {
+    o.additive_weight = number<float>(v, "--additive-weight", "a weight from 0 to 1");
+    if (!(o.additive_weight >= 0.0f && o.additive_weight <= 1.0f))
+      throw animz::cli::UsageError("--additive-weight: expected a weight from 0 to 1, got '" + v + "'");
+  });
   p.text("--compressed", "FILE", "compare against FILE, an .animz compressed from SOURCE", &o.compressed);
   p.flag("--compress", "compress in-process at --threshold and compare against that", &o.compress);
   p.flag("--stream", "play the lossy clip through animz::streaming (the panel shows resident blocks, misses)",
@@ -95,6 +108,7 @@ void declare(Parser& p, Options& o, std::vector<std::string>& sources) {
 void check(Options& o) {
   if (!o.compressed.empty() && o.compress) throw UsageError("--compressed and --compress/--threshold exclude each other");
   if (o.stream && o.compressed.empty() && !o.compress) throw UsageError("--stream needs --compressed or --compress");
+  if (o.additive.empty() && !o.additive_base.empty()) throw UsageError("--additive-base needs --additive");
   if (!o.headless && o.ui) throw UsageError("--ui is for --headless (the window always has the panel)");
   if (o.headless && !o.screenshot.empty()) throw UsageError("--screenshot is for the window; headless writes --out");
   if (!o.screenshot.empty() && o.frame_end < 0) throw UsageError("--screenshot needs --frames N (the frame to save)");

@@ -21,6 +21,9 @@ struct Options {
   float threshold_mm = 0.1f;     // --threshold MM: the compression bound for every joint
   float heat_mm = 0.1f;          // --heat MM: green at or below, red at 10x
   std::string clip;              // --clip NAME|INDEX
+  std::string additive;          // --additive CLIP: a clip of SOURCE made additive and applied over --clip
+  std::string additive_base;     // --additive-base CLIP[@TIME]: the pose it is made relative to (default CLIP@0)
+  float additive_weight = 1.0f;  // --additive-weight W, 0 to 1
   bool headless = false;         // --headless: OSMesa, no display
   int frame_begin = 0;           // --frames A:B renders frames [A, B) of the clip; --frames N is 0:N
   int frame_end = -1;            // -1: to the end (headless) or forever (window)

@@ -7,6 +7,7 @@
 #include <animz/compression/clip.h>
 #include <animz/compression/error.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -40,7 +41,30 @@ struct PoseSource {
   // What whole-clip analyses (the error strip) sample: this source, or for a streamed clip the same bytes
   // decoded directly, which gives the same poses without disturbing playback.
   virtual PoseSource& analysis() { return *this; }
+  // The clip's scalar tracks at t seconds (clamped), in the clip's order (Clip::scalars, components in order):
+  // scalar_value_count(clip) floats into out. Nothing for a clip without scalar tracks.
+  virtual void sample_scalars(double t, float* out) = 0;
 };
+
+// Floats in a clip's scalar values: the sum of its tracks' components.
+inline uint32_t scalar_value_count(const Clip& clip) {
+  uint32_t n = 0;
+  for (const ScalarTrack& t : clip.scalars) n += t.components;
+  return n;
+}
+
+// The raw scalar values at t seconds (clamped), linear between frames as the runtime plays them.
+inline void sample_raw_scalars(const Clip& clip, double t, float* out) {
+  if (clip.frame_count == 0) return;
+  const double f = std::clamp(t * double(clip.sample_rate), 0.0, double(clip.frame_count - 1));
+  const uint32_t a = uint32_t(f), b = std::min(a + 1, clip.frame_count - 1);
+  const float alpha = float(f - double(a));
+  for (const ScalarTrack& track : clip.scalars)
+    for (uint32_t c = 0; c < track.components; ++c) {
+      const float va = track.values[size_t(a) * track.components + c], vb = track.values[size_t(b) * track.components + c];
+      *out++ = va + (vb - va) * alpha;
+    }
+}
 
 // The clip as imported: linear interpolation between frames (animz::offline::sample_local), 40 bytes per joint-frame.
 class RawPoseSource final : public PoseSource {
@@ -49,6 +73,7 @@ class RawPoseSource final : public PoseSource {
   void sample(double t, Transform* local) override { sample_local(clip_, t, Wrap::Clamp, local); }
   std::string label() const override { return "raw"; }
   uint64_t size_bytes() const override { return clip_.raw_bytes(); }
+  void sample_scalars(double t, float* out) override { sample_raw_scalars(clip_, t, out); }
 
  private:
   const Clip& clip_;

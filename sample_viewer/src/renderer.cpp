@@ -24,6 +24,8 @@ layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in uvec4 a_joints;
 layout(location = 3) in vec4 a_weights;
+layout(location = 4) in vec3 a_position_lossy;  // the lossy pose's morphed vertex (a_position without morphs)
+layout(location = 5) in vec3 a_normal_lossy;
 uniform sampler2D u_palette;
 uniform int u_pose;    // palette row drawn: 0 raw, 1 lossy
 uniform int u_error;   // 1: also skin with the other row and pass the distance between the two
@@ -45,12 +47,14 @@ mat4 skin(int row) {
          a_weights.z * bone(row, a_joints.z) + a_weights.w * bone(row, a_joints.w);
 }
 
+vec3 position(int row) { return row == 0 ? a_position : a_position_lossy; }
+
 void main() {
   mat4 s = skin(u_pose);
-  vec4 p = s * vec4(a_position, 1.0);
+  vec4 p = s * vec4(position(u_pose), 1.0);
   v_error = 0.0;
-  if (u_error != 0) v_error = distance(p.xyz, (skin(1 - u_pose) * vec4(a_position, 1.0)).xyz);
-  v_normal = mat3(s) * a_normal;
+  if (u_error != 0) v_error = distance(p.xyz, (skin(1 - u_pose) * vec4(position(1 - u_pose), 1.0)).xyz);
+  v_normal = mat3(s) * (u_pose == 0 ? a_normal : a_normal_lossy);
   v_world = p.xyz;
   gl_Position = u_view_proj * p;
 }
@@ -229,6 +233,9 @@ Renderer::Renderer() {
   glVertexAttribIPointer(2, 4, GL_UNSIGNED_SHORT, stride, reinterpret_cast<void*>(offsetof(GpuVertex, joints)));
   glEnableVertexAttribArray(3);
   glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(GpuVertex, weights)));
+  glEnableVertexAttribArray(4);
+  glEnableVertexAttribArray(5);
+  glGenBuffers(1, &morph_vbo_);
 
   glGenVertexArrays(1, &floor_vao_);
   glGenBuffers(1, &floor_vbo_);
@@ -256,8 +263,8 @@ Renderer::Renderer() {
 
 Renderer::~Renderer() {
   glDeleteTextures(1, &palette_);
-  const GLuint buffers[] = {mesh_vbo_, mesh_ibo_, floor_vbo_, bone_vbo_};
-  glDeleteBuffers(4, buffers);
+  const GLuint buffers[] = {mesh_vbo_, mesh_ibo_, floor_vbo_, bone_vbo_, morph_vbo_};
+  glDeleteBuffers(5, buffers);
   const GLuint arrays[] = {mesh_vao_, floor_vao_, bone_vao_};
   glDeleteVertexArrays(3, arrays);
   glDeleteProgram(mesh_program_);
@@ -283,12 +290,44 @@ void Renderer::set_mesh(const SkinnedMesh& mesh) {
   glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(vertices.size() * sizeof(GpuVertex)), vertices.data(), GL_STATIC_DRAW);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.indices.size() * sizeof(uint32_t)), mesh.indices.data(),
                GL_STATIC_DRAW);
+  point_positions(mesh_vbo_, 0, 1, sizeof(GpuVertex), offsetof(GpuVertex, position), offsetof(GpuVertex, normal));
+  point_positions(mesh_vbo_, 4, 5, sizeof(GpuVertex), offsetof(GpuVertex, position), offsetof(GpuVertex, normal));
+  morph_bound_ = false;
   glBindVertexArray(0);
   index_count_ = GLsizei(mesh.indices.size());
   deforming_.assign(mesh.inverse_bind.size(), false);
   for (size_t v = 0; v < mesh.joints.size(); ++v)
     for (size_t k = 0; k < 4; ++k)
       if (mesh.weights[v][k] > 0.0f && mesh.joints[v][k] < deforming_.size()) deforming_[mesh.joints[v][k]] = true;
+}
+
+void Renderer::point_positions(GLuint buffer, GLuint position, GLuint normal, size_t stride, size_t position_offset,
+                               size_t normal_offset) {
+  glBindBuffer(GL_ARRAY_BUFFER, buffer);
+  glVertexAttribPointer(position, 3, GL_FLOAT, GL_FALSE, GLsizei(stride), reinterpret_cast<void*>(position_offset));
+  glVertexAttribPointer(normal, 3, GL_FLOAT, GL_FALSE, GLsizei(stride), reinterpret_cast<void*>(normal_offset));
+}
+
+void Renderer::upload_morphs(const FrameState& frame) {
+  // Per vertex: raw position, raw normal, lossy position, lossy normal (12 floats), into attributes 0, 1, 4, 5.
+  const size_t n = frame.raw_positions.size();
+  morph_texels_.resize(n * 12);
+  for (size_t v = 0; v < n; ++v) {
+    const glm::vec3* from[4] = {&frame.raw_positions[v], &frame.raw_normals[v], &frame.lossy_positions[v],
+                                &frame.lossy_normals[v]};
+    for (size_t k = 0; k < 4; ++k)
+      for (int c = 0; c < 3; ++c) morph_texels_[v * 12 + k * 3 + size_t(c)] = (*from[k])[c];
+  }
+  glBindVertexArray(mesh_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, morph_vbo_);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(morph_texels_.size() * sizeof(float)), morph_texels_.data(), GL_STREAM_DRAW);
+  if (!morph_bound_) {
+    const size_t stride = 12 * sizeof(float);
+    point_positions(morph_vbo_, 0, 1, stride, 0, 3 * sizeof(float));
+    point_positions(morph_vbo_, 4, 5, stride, 6 * sizeof(float), 9 * sizeof(float));
+    morph_bound_ = true;
+  }
+  glBindVertexArray(0);
 }
 
 void Renderer::upload_palettes(const FrameState& frame) {
@@ -426,6 +465,7 @@ void Renderer::draw(const OrbitCamera& camera, int width, int height, int inset,
   if (settings.floor) draw_floor(view_proj, camera, bounds);
   if (index_count_ > 0 && !frame.raw_palette.empty()) {
     upload_palettes(frame);
+    if (frame.morphed && frame.raw_positions.size() == mesh_->positions.size()) upload_morphs(frame);
     const bool lossy = settings.show == Show::Compressed && frame.has_lossy;
     const glm::vec3 clay(0.78f, 0.74f, 0.68f);
     const int mode = settings.overlay ? 1 : 0;

@@ -41,6 +41,11 @@ class Renderer {
 
  private:
   void upload_palettes(const FrameState& frame);
+  // The morphed vertices of both poses (FrameState::morphed) into morph_vbo_, which then feeds the positions.
+  void upload_morphs(const FrameState& frame);
+  // Points the position and normal attributes of mesh_vao_ (bound) at buffer.
+  void point_positions(GLuint buffer, GLuint position, GLuint normal, size_t stride, size_t position_offset,
+                       size_t normal_offset);
   void draw_mesh(const glm::mat4& view_proj, const glm::vec3& eye, const glm::vec3& light, int pose, int mode,
                  const glm::vec3& color, float threshold);
   void draw_floor(const glm::mat4& view_proj, const OrbitCamera& camera, const Bounds& bounds);
@@ -52,10 +57,12 @@ class Renderer {
   GLuint floor_vao_ = 0, floor_vbo_ = 0;
   GLuint bone_vao_ = 0, bone_vbo_ = 0;
   GLuint palette_ = 0;
+  GLuint morph_vbo_ = 0;
+  bool morph_bound_ = false;  // attributes 0, 1, 4, 5 read morph_vbo_ (else the mesh's own positions)
   GLsizei index_count_ = 0;
   int palette_joints_ = 0;
   const SkinnedMesh* mesh_ = nullptr;
-  std::vector<float> palette_texels_, bone_vertices_;
+  std::vector<float> palette_texels_, bone_vertices_, morph_texels_;
   std::vector<bool> deforming_;  // per joint: some vertex follows it
 };
 

@@ -131,10 +131,21 @@ Scene load_scene(const std::string& path, const ImportOptions& options) {
   std::vector<size_t> built_for(scene.meshes.size(), SIZE_MAX);  // per mesh: the clip a body was built for
   for (size_t c = 0; c < scene.clips.size(); ++c) {
     const Clip& clip = scene.clips[c];
+    if (clip.joint_count() == 0 && imported.morph_mesh) {
+      if (scene.morph_mesh == SIZE_MAX) {
+        scene.morph_mesh = scene.meshes.size();
+        scene.meshes.push_back(std::move(imported.morph_mesh->mesh));
+        scene.mesh_generated.push_back(false);
+        built_for.push_back(SIZE_MAX);
+        scene.morph_targets = std::move(imported.morph_mesh->targets);
+      }
+      scene.mesh_of_clip.push_back(scene.morph_mesh);
+      continue;
+    }
     size_t chosen = scene.meshes.size();
     for (size_t m = 0; m < scene.meshes.size() && chosen == scene.meshes.size(); ++m) {
       // The file's mesh fits any clip with its joint count; a generated body only its own skeleton.
-      const bool fits = scene.meshes[m].inverse_bind.size() == clip.joint_count() &&
+      const bool fits = m != scene.morph_mesh && scene.meshes[m].inverse_bind.size() == clip.joint_count() &&
                         (built_for[m] == SIZE_MAX || same_skeleton(clip.skeleton, scene.clips[built_for[m]].skeleton));
       if (fits) chosen = m;
     }

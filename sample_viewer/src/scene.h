@@ -6,6 +6,7 @@
 
 #include "math.h"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,10 @@ struct Scene {
   std::vector<SkinnedMesh> meshes;   // the file's own mesh and/or generated bodies
   std::vector<size_t> mesh_of_clip;  // clips[i] is drawn with meshes[mesh_of_clip[i]]
   std::vector<bool> mesh_generated;  // per mesh: a capsule body, not the file's
+  // A clip with no joint (morph weights only: AnimatedMorphCube) is drawn with the file's morph mesh
+  // (Import::morph_mesh), deformed on the CPU by the clip's scalar tracks of its targets' names.
+  size_t morph_mesh = SIZE_MAX;            // its index in meshes, or SIZE_MAX
+  std::vector<MorphTarget> morph_targets;  // its targets
   std::vector<std::string> notes;    // the importer's notes, then the viewer's
 
   const SkinnedMesh& mesh(size_t clip) const { return meshes[mesh_of_clip[clip]]; }

@@ -4,6 +4,8 @@
 
 #include "math.h"
 
+#include <algorithm>
+
 namespace animz::view {
 
 using namespace animz::offline;
@@ -12,7 +14,8 @@ void skinning_palette(const Skeleton& skeleton, const SkinnedMesh& mesh, const T
                       std::vector<Transform>& object, std::vector<glm::mat4>& palette) {
   const uint32_t n = skeleton.joint_count();
   object.resize(n);
-  palette.resize(n);
+  // A morph mesh drawn for a clip with no joint has one joint of its own, the identity.
+  palette.assign(std::max<size_t>(n, mesh.inverse_bind.size()), glm::mat4(1.0f));
   local_to_object(skeleton, local, object.data());
   for (uint32_t j = 0; j < n; ++j) {
     const glm::mat4 bind = j < mesh.inverse_bind.size() ? to_mat4(mesh.inverse_bind[j]) : glm::mat4(1.0f);

@@ -13,7 +13,8 @@ namespace animz::view {
 using namespace animz::offline;
 
 // Object-space transforms from local ones (animz::offline::local_to_object, the error metric's qvv composition) and the
-// skinning palette: palette[j] = object(j) * inverse_bind[j]. Cost: O(joints).
+// skinning palette: palette[j] = object(j) * inverse_bind[j]; joints of the mesh past the skeleton's are the
+// identity (a morph mesh for a clip with no joint). Cost: O(joints).
 void skinning_palette(const Skeleton& skeleton, const SkinnedMesh& mesh, const Transform* local,
                       std::vector<Transform>& object, std::vector<glm::mat4>& palette);
 

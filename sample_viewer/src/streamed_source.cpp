@@ -59,6 +59,8 @@ class StreamedPoseSource final : public PoseSource {
     return {true, c.resident_blocks, clip_->view().block_count(), c.misses};
   }
   PoseSource& analysis() override { return *exact_; }
+  // The Player holds decoded transforms only: scalar tracks come from the same bytes, decoded directly.
+  void sample_scalars(double t, float* out) override { exact_->sample_scalars(t, out); }
 
  private:
   void check(Status s, const StreamError& error, const char* what) const {

@@ -2,6 +2,8 @@
 
 #include "heat.h"
 
+#include <animz/compression/metric.h>
+
 #include <animz/runtime/format.h>
 #include <imgui.h>
 
@@ -21,6 +23,12 @@ std::string format_bytes(uint64_t bytes) {
   if (bytes < 10000) std::snprintf(text, sizeof text, "%llu B", static_cast<unsigned long long>(bytes));
   else if (bytes < 10000000) std::snprintf(text, sizeof text, "%.1f KiB", double(bytes) / 1024.0);
   else std::snprintf(text, sizeof text, "%.1f MiB", double(bytes) / 1048576.0);
+  return text;
+}
+
+std::string format_number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
   return text;
 }
 
@@ -104,6 +112,78 @@ void timeline_strip(App& app) {
   else ImGui::TextDisabled("max error per frame (log; line: threshold); bits per block (top: 16)");
 }
 
+// The additive layer: what it is, its size and bound, and the weight slider.
+void additive_section(App& app) {
+  AdditiveLayer* layer = app.session.layer();
+  if (!layer) return;
+  ImGui::Separator();
+  ImGui::Text("additive: %s over %s", layer->clip_name.c_str(), layer->base_spec.c_str());
+  if (!app.session.layer_applies()) {
+    ImGui::TextDisabled("(another skeleton than this clip's: not applied)");
+    return;
+  }
+  float weight = layer->weight;
+  ImGui::SetNextItemWidth(-FLT_MIN);
+  if (ImGui::SliderFloat("##additive_weight", &weight, 0.0f, 1.0f, "additive weight %.2f"))
+    app.session.set_layer_weight(weight);
+  ImGui::TextDisabled("%s -> %s at %s (%s metric: %s)", format_bytes(layer->clip.raw_bytes()).c_str(),
+                      format_bytes(layer->lossy->size_bytes()).c_str(), format_mm(layer->threshold).c_str(),
+                      metric_name(layer->stats.metric),
+                      format_mm(layer->stats.metric == MetricKind::Mesh ? layer->stats.mesh_max_error
+                                                                        : layer->stats.joint_metric_error)
+                          .c_str());
+}
+
+// Each scalar track's raw and decoded curves over the clip (one plot per component, decoded drawn over raw),
+// the playback time marked, and the track's error now and over the clip.
+void scalar_section(App& app) {
+  const Clip& clip = app.session.clip();
+  if (clip.scalars.empty()) return;
+  ImGui::Separator();
+  const std::vector<float>& decoded = app.session.decoded_scalars();
+  const std::vector<double>& clip_error = app.session.scalar_clip_error();
+  const uint32_t values = scalar_value_count(clip);
+  ImGui::Text("scalar tracks: %zu (raw grey, decoded orange)", clip.scalars.size());
+  const float plot_h = 36.0f;
+  ImGui::BeginChild("##scalars", {0.0f, std::min(float(values) * (plot_h + 2.0f * ImGui::GetTextLineHeightWithSpacing()), 320.0f)});
+  uint32_t at = 0;
+  std::vector<float> raw_curve(clip.frame_count), decoded_curve(clip.frame_count);
+  for (size_t k = 0; k < clip.scalars.size(); ++k) {
+    const ScalarTrack& track = clip.scalars[k];
+    ImGui::Text("%s  %s now, %s over the clip (precision %g)", track.name.c_str(),
+                k < app.frame.scalar_error.size() ? format_number(app.frame.scalar_error[k]).c_str() : "-",
+                k < clip_error.size() ? format_number(clip_error[k]).c_str() : "-", double(track.precision));
+    for (uint32_t c = 0; c < track.components; ++c, ++at) {
+      float lo = 0.0f, hi = 0.0f;
+      for (uint32_t f = 0; f < clip.frame_count; ++f) {
+        raw_curve[f] = track.values[size_t(f) * track.components + c];
+        decoded_curve[f] = decoded.empty() ? raw_curve[f] : decoded[size_t(f) * values + at];
+        lo = std::min({lo, raw_curve[f], decoded_curve[f]}), hi = std::max({hi, raw_curve[f], decoded_curve[f]});
+      }
+      if (hi <= lo) hi = lo + 1.0f;
+      ImGui::PushID(int(at));
+      const ImVec2 origin = ImGui::GetCursorScreenPos();
+      const float width = ImGui::GetContentRegionAvail().x;
+      ImGui::PushStyleColor(ImGuiCol_PlotLines, IM_COL32(170, 170, 170, 255));
+      ImGui::PlotLines("##raw", raw_curve.data(), int(raw_curve.size()), 0, nullptr, lo, hi, {width, plot_h});
+      ImGui::PopStyleColor();
+      if (!decoded.empty()) {
+        ImGui::SetCursorScreenPos(origin);
+        ImGui::PushStyleColor(ImGuiCol_FrameBg, IM_COL32(0, 0, 0, 0));
+        ImGui::PushStyleColor(ImGuiCol_PlotLines, IM_COL32(255, 150, 40, 255));
+        ImGui::PlotLines("##decoded", decoded_curve.data(), int(decoded_curve.size()), 0, nullptr, lo, hi, {width, plot_h});
+        ImGui::PopStyleColor(2);
+      }
+      // The playback time.
+      const float u = clip.frame_count > 1 ? float(app.playback.time * clip.sample_rate / double(clip.frame_count - 1)) : 0.0f;
+      const float x = origin.x + std::clamp(u, 0.0f, 1.0f) * width;
+      ImGui::GetWindowDrawList()->AddLine({x, origin.y}, {x, origin.y + plot_h}, IM_COL32(255, 255, 255, 230), 1.5f);
+      ImGui::PopID();
+    }
+  }
+  ImGui::EndChild();
+}
+
 }  // namespace
 
 int panel_inset(const App& app) {
@@ -170,7 +250,7 @@ void draw_panel(App& app) {
   if (ImGui::SliderFloat("##time", &t, 0.0f, clip.duration(), time_label)) p.time = t;
 
   // Display.
-  const bool lossy = app.session.lossy() != nullptr;
+  const bool lossy = app.session.has_lossy();
   int show = int(app.draw.show);
   ImGui::RadioButton("raw", &show, int(Show::Raw));
   ImGui::BeginDisabled(!lossy);
@@ -217,14 +297,18 @@ void draw_panel(App& app) {
       ImGui::TextUnformatted(value.c_str());
     };
     char text[128];
-    if (!lossy) row("raw size", format_bytes(clip.raw_bytes()));
-    if (lossy) {
+    if (!app.session.lossy()) row("raw size", format_bytes(clip.raw_bytes()));
+    if (app.session.layer_applies() && !app.session.lossy()) {
+      row("max error, frame", format_mm(f.max_joint_error) + "  at " + joint_name(clip, f.worst_joint));
+      row("max vertex error", format_mm(f.max_vertex_error));
+    }
+    if (app.session.lossy()) {
       const uint64_t bytes = app.session.lossy()->size_bytes();
       std::snprintf(text, sizeof text, " (%.1f : 1)", double(clip.raw_bytes()) / double(std::max<uint64_t>(bytes, 1)));
       row("size", format_bytes(clip.raw_bytes()) + " -> " + format_bytes(bytes) + text);
       row("lossy clip", app.session.lossy()->label());
       row("max error, clip", strip.empty() ? "-" : format_mm(*std::max_element(strip.begin(), strip.end())));
-      row("max error, frame", format_mm(f.max_joint_error) + "  at " + clip.skeleton.names[f.worst_joint]);
+      row("max error, frame", format_mm(f.max_joint_error) + "  at " + joint_name(clip, f.worst_joint));
       row("max vertex error", format_mm(f.max_vertex_error));
       const StreamStats s = app.session.lossy()->stream_stats();
       if (s.streamed) {
@@ -240,6 +324,8 @@ void draw_panel(App& app) {
     ImGui::EndTable();
   }
   timeline_strip(app);
+  additive_section(app);
+  scalar_section(app);
   ImGui::End();
 }
 

@@ -30,6 +30,7 @@ struct ImportOptions {
 struct Import {
   std::vector<Clip> clips;            // a glTF file gives one clip per animation (none when it has none)
   std::optional<SkinnedMesh> mesh;    // glTF only
+  std::optional<MorphMesh> morph_mesh;  // glTF only: the meshes with morph targets (none: nullopt)
   Skeleton mesh_skeleton;             // the skeleton mesh's joint indices refer to (also when there are no clips)
   std::vector<int> joint_nodes;       // glTF only: the node index of each joint of the clips' skeleton
   std::vector<std::string> notes;     // what the importer chose or ignored (the BVH unit, channels skipped, ...)

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace animz::offline {
@@ -29,6 +30,22 @@ struct SkinnedMesh {
       if (weights[v][i] > weights[v][best]) best = i;
     return joints[v][best];
   }
+};
+
+// One morph target of a MorphMesh: what it adds to each vertex at weight 1.
+struct MorphTarget {
+  std::string track;                  // the scalar track holding its weight: "<node>/<target name>", as imported
+  std::vector<Vec3> position_deltas;  // one per mesh vertex (0 on the vertices of other nodes' meshes), object space
+  std::vector<Vec3> normal_deltas;    // the same for normals (unnormalised), or empty
+};
+
+// The meshes of the nodes that have morph targets, unskinned, placed by their nodes' rest transforms: vertex v
+// at weights w is positions[v] + sum_i w_i * targets[i].position_deltas[v] (glTF morphing). For drawing clips of
+// morph weights (the viewer); the error metrics do not read it. Every vertex is on joint 0 with weight 1 and
+// inverse_bind holds one identity, so an identity palette draws it where it rests.
+struct MorphMesh {
+  SkinnedMesh mesh;
+  std::vector<MorphTarget> targets;
 };
 
 }  // namespace animz::offline
