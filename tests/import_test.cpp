@@ -892,6 +892,60 @@ TEST_CASE("import glTF: node animation without a skin (a prop) is a clip of the 
   CHECK(im.mesh->inverse_bind[2][12] == -1.0f);  // column-major: the translation column
 }
 
+TEST_CASE("import glTF: a mesh with morph targets is the morph mesh, its deltas in object space") {
+  Builder b;
+  const int t = b.floats({0.0f, 1.0f}, "SCALAR", 1);
+  const int w = b.floats({0, 0, 1, 0.5f}, "SCALAR", 1);  // two targets' weights at two keys
+  const int pos = b.floats({0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3", 3);
+  const int d0 = b.floats({0, 0, 1, 0, 0, 1, 0, 0, 1}, "VEC3", 3);
+  const int d1 = b.floats({1, 0, 0, 0, 0, 0, 0, 0, 0}, "VEC3", 3);
+  const int short_delta = b.floats({1, 0, 0, 0, 0, 0}, "VEC3", 3);  // two values for three vertices
+  // A face under a root placed at x = 5 and scaled 2: morph targets "smile" (named) and 1 (not).
+  auto body = [&](int second) {
+    return "\"nodes\":[{\"name\":\"root\",\"children\":[1],\"translation\":[5,0,0],\"scale\":[2,2,2]},"
+           "{\"name\":\"face\",\"mesh\":0}],"
+           "\"meshes\":[{\"extras\":{\"targetNames\":[\"smile\"]},\"primitives\":[{\"attributes\":{\"POSITION\":" +
+           std::to_string(pos) + "},\"targets\":[{\"POSITION\":" + std::to_string(d0) + "},{\"POSITION\":" +
+           std::to_string(second) + "}]}]}],"
+           "\"animations\":[{\"name\":\"talk\",\"samplers\":[{\"input\":" + std::to_string(t) + ",\"output\":" +
+           std::to_string(w) + "}],\"channels\":[{\"sampler\":0,\"target\":{\"node\":1,\"path\":\"weights\"}}]}]";
+  };
+  TempDir dir;
+  const std::string uri = "data:application/octet-stream;base64," + base64(b.bin);
+  const Import im = import_file(dir.write("face.gltf", b.json(body(d1), uri)));
+  REQUIRE(im.clips.size() == 1);
+  CHECK(im.clips[0].joint_count() == 0);
+  REQUIRE(im.clips[0].scalars.size() == 2);
+  REQUIRE(im.morph_mesh.has_value());
+  const MorphMesh& m = *im.morph_mesh;
+  REQUIRE(m.mesh.positions.size() == 3);
+  CHECK(m.mesh.positions[1].x == 7.0f);  // 5 + 2 * 1
+  CHECK(m.mesh.positions[2].y == 2.0f);
+  CHECK(m.mesh.indices == std::vector<uint32_t>{0, 1, 2});
+  REQUIRE(m.mesh.inverse_bind.size() == 1);  // one joint, the identity: an identity palette draws it at rest
+  CHECK(m.mesh.inverse_bind[0][0] == 1.0f);
+  CHECK(m.mesh.inverse_bind[0][12] == 0.0f);
+  for (size_t v = 0; v < 3; ++v) CHECK(m.mesh.joints[v][0] == 0);
+  REQUIRE(m.targets.size() == 2);
+  // The tracks' names, so that a clip's scalar track gives each target its weight.
+  CHECK(m.targets[0].track == im.clips[0].scalars[0].name);
+  CHECK(m.targets[0].track == "face/smile");
+  CHECK(m.targets[1].track == "face/1");
+  REQUIRE(m.targets[0].position_deltas.size() == 3);
+  CHECK(m.targets[0].position_deltas[2].z == 2.0f);  // scaled by the node's 2, not translated
+  CHECK(m.targets[0].position_deltas[2].x == 0.0f);
+  CHECK(m.targets[1].position_deltas[0].x == 2.0f);
+  CHECK(m.targets[1].position_deltas[1].x == 0.0f);
+
+  const std::string bad = dir.write("bad_face.gltf", b.json(body(short_delta), uri));
+  CHECK_THROWS_WITH_AS(import_file(bad), doctest::Contains("target 1 POSITION"), Error);
+  CHECK_THROWS_WITH_AS(import_file(bad), doctest::Contains("bad_face.gltf"), Error);
+
+  // A character without morph targets has none.
+  animz::test::require_file(animz::test::kKnight);
+  CHECK_FALSE(import_file(animz::test::kKnight).morph_mesh.has_value());
+}
+
 TEST_CASE("import glTF: bad input gives a clear error") {
   for (const auto& [file, words] : std::vector<std::pair<std::string, std::vector<const char*>>>{
            {"gltf_garbage.gltf", {"not a valid glTF"}},
