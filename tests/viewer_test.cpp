@@ -368,11 +368,16 @@ TEST_CASE("viewer: the morph cube is deformed by its decoded weights") {
     CHECK(within_reference_tolerance(load_png(frame_png("viewer_out/morph", f)), load_png(frame_png("viewer_out/morph_raw", f))));
   }
   check_reference(frame_png("viewer_out/morph_raw", 60), "morph_cube_60.png");
+
+  // The panel with the tracks' curves draws too (headless --ui runs the window's panel code).
+  REQUIRE(run_viewer(quote(kMorphCube) + " --compress --ui --headless --size 480x320 --frames 60:61 --out viewer_out/morph_ui",
+                     "viewer_out/morph_ui") == 0);
+  CHECK(load_png(frame_png("viewer_out/morph_ui", 60)).width == 480);
 }
 
 TEST_CASE("viewer: an additive layer over a base clip, with a weight") {
   animz::test::require_file(animz::test::kKnight);
-  const std::string base = quote(animz::test::kKnight) + " --clip Idle --no-overlay --no-floor --headless --size 160x120 --frames 0:31:10";
+  const std::string base = quote(animz::test::kKnight) + " --clip Idle --no-overlay --no-floor --headless --size 160x120 --frames 0:21:10";
   const std::string layer = base + " --additive Attack --additive-base Idle@0 --show compressed";
   REQUIRE(run_viewer(base + " --out viewer_out/idle", "viewer_out/idle") == 0);
   REQUIRE(run_viewer(layer + " --additive-weight 0 --out viewer_out/additive_0", "viewer_out/additive_0") == 0);
@@ -393,6 +398,8 @@ TEST_CASE("viewer: an additive layer over a base clip, with a weight") {
   CHECK(json1.find("\"additive\": {\"clip\": \"Attack\", \"base\": \"Idle@0\", \"weight\": 1") != std::string::npos);
   CHECK(json1.find("\"compress_metric\": \"mesh\"") != std::string::npos);
   CHECK(json_field(json1, "compress_mesh_max_mm") <= 0.1);
+  // The timeline is the longer of the two: Idle (21 frames) holds its last frame while Attack (31) plays on.
+  CHECK(json_field(json1, "timeline_frames") == 31.0);
   const auto at0 = frame_records(read_text("viewer_out/additive_0/frames.json"));
   const auto at05 = frame_records(read_text("viewer_out/additive_05/frames.json"));
   const auto at1 = frame_records(json1);
@@ -408,6 +415,10 @@ TEST_CASE("viewer: an additive layer over a base clip, with a weight") {
     CHECK(at05[i].max_vertex_error_mm > 0.0);
     CHECK(at05[i].max_vertex_error_mm < at1[i].max_vertex_error_mm);
   }
+  REQUIRE(run_viewer(quote(animz::test::kKnight) +
+                         " --clip Idle --additive Attack --additive-base Idle@0 --additive-weight 0.5 --ui --headless"
+                         " --size 480x320 --frames 25:26 --out viewer_out/additive_ui",
+                     "viewer_out/additive_ui") == 0);
 }
 
 TEST_CASE("viewer: the window build runs under xvfb-run and takes a screenshot") {

@@ -59,9 +59,9 @@ int run_headless(const Options& options) {
   auto app = make_app(options, w, h);
   const Clip& clip = app->session.clip();
   const int begin = options.frame_begin;
-  const int end = options.frame_end < 0 ? int(clip.frame_count) : std::min(options.frame_end, int(clip.frame_count));
-  if (begin >= end)
-    throw UsageError("--frames: clip '" + clip.name + "' has frames 0:" + std::to_string(clip.frame_count));
+  const int frames = int(app->session.frame_count());  // the clip's, or the additive layer's when longer
+  const int end = options.frame_end < 0 ? frames : std::min(options.frame_end, frames);
+  if (begin >= end) throw UsageError("--frames: clip '" + clip.name + "' has frames 0:" + std::to_string(frames));
 
   Renderer renderer;
   RenderTarget target(w, h, options.samples);
@@ -137,7 +137,7 @@ int run_headless(const Options& options) {
   std::ostringstream json;
   json << "{\n  \"source\": " << json_string(options.source) << ",\n  \"clip\": " << json_string(clip.name)
        << ",\n  \"clip_index\": " << app->session.clip_index() << ",\n  \"joints\": " << clip.joint_count()
-       << ",\n  \"frame_count\": " << clip.frame_count << ",\n  \"sample_rate\": " << json_float(clip.sample_rate)
+       << ",\n  \"frame_count\": " << clip.frame_count << ",\n  \"timeline_frames\": " << frames << ",\n  \"sample_rate\": " << json_float(clip.sample_rate)
        << ",\n  \"vertices\": " << app->session.mesh().positions.size()
        << ",\n  \"morph_targets\": " << (app->session.morphing() ? app->session.scene().morph_targets.size() : 0)
        << ",\n  \"generated_body\": " << (app->session.scene().mesh_generated[app->session.scene().mesh_of_clip[app->session.clip_index()]] ? "true" : "false")

@@ -75,6 +75,11 @@ bool Session::layer_applies() const {
          layer_->clip.skeleton.parents == clip().skeleton.parents;
 }
 
+double Session::duration() const {
+  const double own = clip().duration();
+  return layer_applies() ? std::max(own, double(layer_->clip.duration())) : own;
+}
+
 void Session::set_layer_weight(float weight) {
   if (!layer_) return;
   const float w = std::clamp(weight, 0.0f, 1.0f);
@@ -135,7 +140,7 @@ void Session::set_lossy(size_t clip, std::unique_ptr<PoseSource> source) {
 void Session::evaluate(double t, FrameState& out) {
   const Clip& c = clip();
   const uint32_t n = c.joint_count();
-  t = std::clamp(t, 0.0, double(c.duration()));
+  t = std::clamp(t, 0.0, duration());
   out.raw_local.resize(n);
   out.lossy_local.resize(n);
   out.joint_error.assign(n, 0.0);
@@ -147,14 +152,16 @@ void Session::evaluate(double t, FrameState& out) {
   const bool layered = layer_applies();
   out.has_lossy = lossy_source != nullptr || layered;
 
+  // The clip at its own time (held at its end while a longer layer plays on, as the clip alone would be drawn).
+  const double own = std::min(t, double(c.duration()));
   const auto start = std::chrono::steady_clock::now();
-  (lossy_source ? *lossy_source : raw()).sample(t, out.lossy_local.data());
+  (lossy_source ? *lossy_source : raw()).sample(own, out.lossy_local.data());
   if (layered) apply_layer(t, *layer_->lossy, out.lossy_local.data());
   const auto stop = std::chrono::steady_clock::now();
-  (lossy_source ? *lossy_source : raw()).sample_scalars(t, out.lossy_scalars.data());
-  if (lossy_source || layered) raw().sample(t, out.raw_local.data());
+  (lossy_source ? *lossy_source : raw()).sample_scalars(own, out.lossy_scalars.data());
+  if (lossy_source || layered) raw().sample(own, out.raw_local.data());
   else out.raw_local = out.lossy_local;
-  if (lossy_source) raw().sample_scalars(t, out.raw_scalars.data());
+  if (lossy_source) raw().sample_scalars(own, out.raw_scalars.data());
   else out.raw_scalars = out.lossy_scalars;
   if (layered) apply_layer(t, *layer_->raw, out.raw_local.data());
 
@@ -206,13 +213,14 @@ const std::vector<float>& Session::error_strip() {
   scratch_lossy_.resize(n);
   scratch_raw_.resize(n);
   std::vector<double> errors(n);
-  pc.strip.resize(c.frame_count);
+  const uint32_t frames = frame_count();  // the timeline's: past the clip's end it holds its last frame
+  pc.strip.resize(frames);
   PoseSource& lossy_poses = pc.lossy ? pc.lossy->analysis() : *pc.raw;
-  for (uint32_t f = 0; f < c.frame_count; ++f) {
+  for (uint32_t f = 0; f < frames; ++f) {
     const double t = double(f) / c.sample_rate;
     if (n == 0) break;
-    lossy_poses.sample(t, scratch_lossy_.data());
-    const Transform* raw_pose = &c.at(f, 0);
+    lossy_poses.sample(std::min(t, double(c.duration())), scratch_lossy_.data());
+    const Transform* raw_pose = &c.at(std::min(f, c.frame_count - 1), 0);
     if (layered) {
       apply_layer(t, *layer_->lossy, scratch_lossy_.data());
       std::copy_n(raw_pose, n, scratch_raw_.data());
@@ -222,7 +230,7 @@ const std::vector<float>& Session::error_strip() {
     pose_error(c.skeleton, c.joint_error, raw_pose, scratch_lossy_.data(), errors.data());
     pc.strip[f] = float(*std::max_element(errors.begin(), errors.end()));
   }
-  if (n == 0) pc.strip.assign(c.frame_count, 0.0f);
+  if (n == 0) pc.strip.assign(frames, 0.0f);
   // Scalar tracks: decoded at every frame, and each track's largest error against the raw frames.
   const uint32_t values = scalar_value_count(c);
   if (values > 0 && pc.lossy) {

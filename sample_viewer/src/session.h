@@ -9,6 +9,7 @@
 
 #include <glm/glm.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -97,6 +98,10 @@ class Session {
   PoseSource* lossy() { return clips_[clip_].lossy.get(); }
   // A lossy pose to compare: the clip's lossy source, or the additive layer over it (or over the raw clip).
   bool has_lossy() { return lossy() != nullptr || layer_applies(); }
+  // The timeline: the clip's, or as long as the additive layer when that is longer (the clip then holds its
+  // last frame while the layer plays on). Frames are the clip's rate.
+  double duration() const;
+  uint32_t frame_count() const { return uint32_t(std::lround(duration() * clip().sample_rate)) + 1; }
 
   // The additive layer (null: none). It applies to clips of its skeleton (names and parents).
   void set_layer(std::unique_ptr<AdditiveLayer> layer);

@@ -69,7 +69,7 @@ void timeline_strip(App& app) {
   const float bottom = o.y + error_h;
   draw->PushClipRect(o, {o.x + width, o.y + error_h + rate_h + 2.0f}, true);
   draw->AddRectFilled(o, {o.x + width, o.y + error_h + rate_h + 2.0f}, IM_COL32(30, 32, 36, 255));
-  const uint32_t frames = std::max(clip.frame_count, 1u);
+  const uint32_t frames = std::max(app.session.frame_count(), 1u);
   auto x_of = [&](double frame) { return o.x + float(frame / std::max(frames - 1, 1u)) * width; };
   // Heights span 0.01x to 100x the threshold, log scale; the threshold sits at half height.
   auto y_of = [&](double e) {
@@ -96,7 +96,7 @@ void timeline_strip(App& app) {
   ImGui::InvisibleButton("strip", {width, error_h + rate_h + 2.0f});
   if (ImGui::IsItemActive()) {
     const float u = std::clamp((ImGui::GetIO().MousePos.x - o.x) / width, 0.0f, 1.0f);
-    app.playback.time = double(u) * clip.duration();
+    app.playback.time = double(u) * app.session.duration();
   }
   if (ImGui::IsItemHovered()) {
     const float u = std::clamp((ImGui::GetIO().MousePos.x - o.x) / width, 0.0f, 1.0f);
@@ -236,7 +236,7 @@ void draw_panel(App& app) {
   ImGui::SameLine();
   if (ImGui::ArrowButton("##fwd", ImGuiDir_Right)) {
     p.playing = false;
-    p.time = std::min(double(clip.duration()), std::round(p.time * clip.sample_rate + 1.0) / clip.sample_rate);
+    p.time = std::min(app.session.duration(), std::round(p.time * clip.sample_rate + 1.0) / clip.sample_rate);
   }
   ImGui::SameLine();
   ImGui::Checkbox("loop", &p.loop);
@@ -247,7 +247,7 @@ void draw_panel(App& app) {
   char time_label[64];
   std::snprintf(time_label, sizeof time_label, "%%.3f s  (frame %.1f)", p.time * clip.sample_rate);
   ImGui::SetNextItemWidth(-FLT_MIN);
-  if (ImGui::SliderFloat("##time", &t, 0.0f, clip.duration(), time_label)) p.time = t;
+  if (ImGui::SliderFloat("##time", &t, 0.0f, float(app.session.duration()), time_label)) p.time = t;
 
   // Display.
   const bool lossy = app.session.has_lossy();

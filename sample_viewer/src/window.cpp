@@ -50,7 +50,7 @@ void handle_input(App& app) {
   if (ImGui::IsKeyPressed(GLFW_KEY_LEFT) || ImGui::IsKeyPressed(GLFW_KEY_RIGHT)) {
     p.playing = false;
     const double step = ImGui::IsKeyPressed(GLFW_KEY_LEFT) ? -1.0 : 1.0;
-    p.time = std::clamp(std::round(p.time * clip.sample_rate + step) / clip.sample_rate, 0.0, double(clip.duration()));
+    p.time = std::clamp(std::round(p.time * clip.sample_rate + step) / clip.sample_rate, 0.0, app.session.duration());
   }
   if (ImGui::IsKeyPressed(GLFW_KEY_HOME)) p.time = 0.0;
   if (ImGui::IsKeyPressed(GLFW_KEY_F)) app.frame_camera();
@@ -116,7 +116,7 @@ int run_window(const Options& options) {
       ImGui_ImplGlfw_NewFrame();
       ImGui::NewFrame();
       handle_input(*app);
-      app->playback.advance(dt, app->session.clip().duration());
+      app->playback.advance(dt, app->session.duration());
       app->evaluate();
       const size_t clip_before = app->session.clip_index();
       const double time_before = app->playback.time;
