@@ -790,6 +790,11 @@ TEST_CASE("scalar tracks: AnimatedMorphCube's morph weights compress, show in in
   CHECK(p[0]["max_error"].get<double>() <= 0.01);
   CHECK(p[1]["max_error"].get<double>() <= 0.0001);
   CHECK(fs::file_size(s / "p.animz") != fs::file_size(s / "cube.animz"));
+  // ACL's sjson holds no scalar tracks: a clip of them only is refused, not written empty.
+  r = run_animz(s, {"decompress", s / "cube.animz", "-o", s / "cube.acl.sjson"});
+  CHECK(r.code == 1);
+  CHECK(contains(r.err, "a clip of scalar tracks only has nothing for"));
+  CHECK(!fs::exists(s / "cube.acl.sjson"));
   r = run_animz(s, {"compress", cube, "-o", s / "typo.animz", "--scalar-precision", "Cube/*=0.01"});
   CHECK(r.code == 1);
   CHECK(contains(r.err, "--scalar-precision Cube/*=...: no scalar track of the clips matches"));

@@ -135,6 +135,9 @@ void note_unwritten(const Clip& clip, const std::string& target, const std::stri
 
 // Writes one decoded clip on its own in the format of ext.
 void write_alone(const Clip& clip, const std::string& target, const std::string& ext) {
+  if (ext != ".glb" && ext != ".gltf" && clip.joint_count() == 0)
+    throw Error(clip.name + ": a clip of scalar tracks only has nothing for " + (target == "-" ? "the sjson" : target) +
+                " (no joint; scalar tracks are written to glTF only)");
   note_unwritten(clip, target, ext);
   if (target != "-") return export_file(clip, target);
   if (ext == ".glb" || ext == ".gltf") return write_bytes(target, to_gltf(clip, ext == ".glb"));
