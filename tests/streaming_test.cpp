@@ -129,7 +129,7 @@ struct Reference {
 };
 
 bool same_bits(std::span<const Transform> a, std::span<const Transform> b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Transform)) == 0;
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(Transform)) == 0);
 }
 
 // Polls until pred() holds, calling update(0) so the player collects finished blocks; fails the test after the

@@ -121,7 +121,8 @@ inline void copy_run(std::byte* to, const std::byte* from, uint32_t n) {
 
 void Sampler::write_base(std::span<Transform> out) const {
   if (write_ == PoseWrite::All) {
-    std::memcpy(out.data(), base_.data(), base_.size() * sizeof(Transform));
+    // A clip of scalar tracks only has no joint: memcpy may not be given its null pointers, even for 0 bytes.
+    if (!base_.empty()) std::memcpy(out.data(), base_.data(), base_.size() * sizeof(Transform));
     return;
   }
   const auto* from = reinterpret_cast<const std::byte*>(base_.data());

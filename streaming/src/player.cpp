@@ -10,6 +10,24 @@ namespace animz::streaming {
 
 using namespace detail;
 
+namespace {
+
+// to = from (the same size): a clip of scalar tracks only has an empty pose, whose null data memcpy may not take.
+template <typename T>
+void copy(std::span<T> to, std::span<const T> from) {
+  if (!to.empty()) std::memcpy(to.data(), from.data(), to.size() * sizeof(T));
+}
+template <typename T>
+void copy(std::vector<T>& to, std::span<T> from) {
+  copy(std::span<T>(to), std::span<const T>(from));
+}
+template <typename T>
+void copy(std::span<T> to, const std::vector<T>& from) {
+  copy(to, std::span<const T>(from));
+}
+
+}  // namespace
+
 Player::~Player() {
   if (streamer_) streamer_->destroy_player(*this);
 }
@@ -235,8 +253,8 @@ Status Player::sample(std::span<Transform> out, std::span<float> scalars, bool w
   const Slot* b = a && bb == ba ? a : find(bb, &failed);
   if (a && b && sampler_->sample(p, a->buffer, b->buffer, out) == animz::Status::Ok &&
       (!with_scalars || clip_->scalars_.sample(p, a->bytes, b->bytes, scalars) == animz::Status::Ok)) {
-    std::memcpy(held_.data(), out.data(), held_.size() * sizeof(Transform));
-    if (with_scalars) std::memcpy(held_scalars_.data(), scalars.data(), scalars.size() * sizeof(float));
+    copy(held_, out);
+    if (with_scalars) copy(held_scalars_, scalars);
     primed_ = true;
     if (missing_) {
       missing_ = false;
@@ -244,8 +262,8 @@ Status Player::sample(std::span<Transform> out, std::span<float> scalars, bool w
     }
     return Status::Ok;
   }
-  std::memcpy(out.data(), held_.data(), held_.size() * sizeof(Transform));
-  if (with_scalars) std::memcpy(scalars.data(), held_scalars_.data(), scalars.size() * sizeof(float));
+  copy(out, held_);
+  if (with_scalars) copy(scalars, held_scalars_);
   Status failure = Status::NotReady;
   if (failed >= 0) {  // failed for good: the status says why (reported here if update() has not yet)
     report(uint32_t(failed));
