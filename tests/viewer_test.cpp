@@ -412,6 +412,7 @@ TEST_CASE("viewer: an additive layer over a base clip, with a weight") {
     CHECK(at0[i].max_vertex_error_mm == 0.0);
     CHECK(at1[i].max_vertex_error_mm > 0.0);
     CHECK(at1[i].max_vertex_error_mm <= 0.1);
+    CHECK(at1[i].max_joint_error_mm <= 0.1);  // the mesh metric keeps rig controls within a 3 cm shell too
     CHECK(at05[i].max_vertex_error_mm > 0.0);
     CHECK(at05[i].max_vertex_error_mm < at1[i].max_vertex_error_mm);
   }

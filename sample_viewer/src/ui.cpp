@@ -108,7 +108,7 @@ void timeline_strip(App& app) {
     if (b < rates.size()) ImGui::Text("block %zu: %.2f bits per component", b, double(rates[b]));
     ImGui::EndTooltip();
   }
-  if (!lossy) ImGui::TextDisabled("no compressed clip: compress or pass --compressed");
+  if (!app.session.has_lossy()) ImGui::TextDisabled("no compressed clip: compress or pass --compressed");
   else ImGui::TextDisabled("max error per frame (log; line: threshold); bits per block (top: 16)");
 }
 
@@ -307,8 +307,10 @@ void draw_panel(App& app) {
       std::snprintf(text, sizeof text, " (%.1f : 1)", double(clip.raw_bytes()) / double(std::max<uint64_t>(bytes, 1)));
       row("size", format_bytes(clip.raw_bytes()) + " -> " + format_bytes(bytes) + text);
       row("lossy clip", app.session.lossy()->label());
-      row("max error, clip", strip.empty() ? "-" : format_mm(*std::max_element(strip.begin(), strip.end())));
-      row("max error, frame", format_mm(f.max_joint_error) + "  at " + joint_name(clip, f.worst_joint));
+      if (clip.joint_count() > 0) {  // a clip of scalar tracks only has no joint error
+        row("max error, clip", strip.empty() ? "-" : format_mm(*std::max_element(strip.begin(), strip.end())));
+        row("max error, frame", format_mm(f.max_joint_error) + "  at " + joint_name(clip, f.worst_joint));
+      }
       row("max vertex error", format_mm(f.max_vertex_error));
       const StreamStats s = app.session.lossy()->stream_stats();
       if (s.streamed) {
