@@ -3,6 +3,7 @@
 // Set ANIMZ_UPDATE_REFERENCES=1 to rewrite tests/reference_images from this build's renders.
 #include "test_data.h"
 
+#include <animz/compression/additive.h>
 #include <animz/compression/compress.h>
 #include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
@@ -420,6 +421,54 @@ TEST_CASE("viewer: an additive layer over a base clip, with a weight") {
                          " --clip Idle --additive Attack --additive-base Idle@0 --additive-weight 0.5 --ui --headless"
                          " --size 480x320 --frames 25:26 --out viewer_out/additive_ui",
                      "viewer_out/additive_ui") == 0);
+}
+
+TEST_CASE("viewer: an additive .animz file plays over the base it is named with") {
+  animz::test::require_file(animz::test::kKnight);
+  const animz::offline::Import imported = animz::offline::import_file(animz::test::kKnight);
+  const animz::offline::Clip *attack = nullptr, *idle = nullptr;
+  for (const animz::offline::Clip& c : imported.clips) {
+    if (c.name == "Attack") attack = &c;
+    if (c.name == "Idle") idle = &c;
+  }
+  REQUIRE(attack != nullptr);
+  REQUIRE(idle != nullptr);
+  // As `animz compress knight.gltf --clip Attack --additive-base knight.gltf:Idle@0` makes it (joint metric).
+  const std::vector<animz::Transform> base = animz::offline::base_pose(*idle, 0.0, "Idle@0");
+  animz::offline::CompressSettings settings;
+  settings.additive_base = base;
+  fs::create_directories("viewer_out/additive_file");
+  const std::string file = "viewer_out/additive_file/attack_add.animz";
+  animz::offline::write_file_atomic(file, animz::offline::compress(animz::offline::make_additive(*attack, base, "Attack"), settings));
+
+  const std::string common = quote(animz::test::kKnight) +
+                             " --clip Idle --no-overlay --no-floor --headless --size 160x120 --frames 0:21:10 --additive " + quote(file);
+  REQUIRE(run_viewer(common + " --additive-base Idle@0 --show compressed --out viewer_out/additive_file", "viewer_out/additive_file") == 0);
+  const std::string json = read_text("viewer_out/additive_file/frames.json");
+  CHECK(json.find("\"additive\": {\"clip\": \"Attack\", \"base\": \"Idle@0\", \"weight\": 1, \"file\": ") != std::string::npos);
+  const auto records = frame_records(json);
+  REQUIRE(records.size() == 3);
+  // At frame 0 Idle is its first frame, the base the file was bounded over: within the bound (joint metric).
+  CHECK(records[0].max_joint_error_mm > 0.0);
+  CHECK(records[0].max_joint_error_mm <= 0.1001);
+  // The file's layer moves the knight as the in-process one does: the same picture within the reference tolerance.
+  REQUIRE(run_viewer(quote(animz::test::kKnight) +
+                         " --clip Idle --no-overlay --no-floor --headless --size 160x120 --frames 0:21:10"
+                         " --additive Attack --additive-base Idle@0 --show compressed --out viewer_out/additive_here",
+                     "viewer_out/additive_here") == 0);
+  for (int f : {0, 10, 20}) {
+    INFO("frame " << f);
+    CHECK(within_reference_tolerance(load_png(frame_png("viewer_out/additive_file", f)),
+                                     load_png(frame_png("viewer_out/additive_here", f))));
+  }
+  // The file does not record its base: naming none is a usage error; a file that is not additive is refused.
+  CHECK(run_viewer(common, "viewer_out/additive_file_usage", "", 2) == 2);
+  const std::string plain = "viewer_out/additive_file/attack.animz";
+  animz::offline::write_file_atomic(plain, animz::offline::compress(*attack));
+  CHECK(run_viewer(quote(animz::test::kKnight) + " --headless --size 32x32 --frames 1 --additive " + quote(plain) +
+                       " --additive-base Idle@0 --out viewer_out/additive_file_plain",
+                   "viewer_out/additive_file_plain", "", 1) == 1);
+  CHECK(read_text("viewer_out/additive_file_plain/log.txt").find("not an additive clip") != std::string::npos);
 }
 
 TEST_CASE("viewer: the window build runs under xvfb-run and takes a screenshot") {

@@ -6,6 +6,7 @@
 #include "json.h"
 
 #include <animz/compression/additive.h>
+#include <animz/runtime/clip_view.h>
 
 #include <animz/compression/file_io.h>
 
@@ -60,7 +61,28 @@ void App::compress_current() {
 
 void App::make_layer(const std::string& additive_name, const std::string& base_spec, float weight) {
   const auto& clips = session.scene().clips;
-  const size_t additive = clip_from_option(additive_name);
+  // FILE.animz: an additive file made by `animz compress --additive-base` from a clip of the source (its name is
+  // in the file). It does not record its base, so the base must be named.
+  std::vector<std::byte> file;
+  size_t additive = 0;
+  if (additive_name.ends_with(".animz") && std::filesystem::exists(additive_name)) {
+    file = read_animz_file(additive_name);
+    ClipView view;
+    if (const Status s = ClipView::open(file, view); s != Status::Ok)
+      throw Error(additive_name + ": " + std::string(describe(s)));
+    if (!view.additive())
+      throw Error(additive_name + ": not an additive clip (make one with animz compress --additive-base)");
+    if (base_spec.empty())
+      throw UsageError("--additive " + additive_name + ": the file does not record its base; name it with --additive-base CLIP[@TIME]");
+    try {
+      additive = clip_from_option(std::string(view.clip_name()));
+    } catch (const UsageError&) {
+      throw Error(additive_name + ": made from clip '" + std::string(view.clip_name()) + "', which " + options.source +
+                  " does not have");
+    }
+  } else {
+    additive = clip_from_option(additive_name);
+  }
   // CLIP[@TIME], as the CLI's --additive-base FILE[:CLIP[@TIME]] within the source.
   std::string base_name = base_spec.empty() ? clips[additive].name : base_spec;
   double time = 0.0;
@@ -84,12 +106,17 @@ void App::make_layer(const std::string& additive_name, const std::string& base_s
   layer->base_spec = spec;
   layer->base = base_pose(base, time, spec);
   layer->clip = make_additive(clips[additive], layer->base, layer->clip_name);
-  layer->threshold = threshold_mm * 0.001f;
   layer->weight = weight;
-  std::vector<std::byte> bytes = compress_additive_bytes(layer->clip, layer->base, layer->threshold,
-                                                         session.skinned_mesh(additive), &layer->stats);
   layer->raw = std::make_unique<RawPoseSource>(layer->clip);
-  layer->lossy = decode_source(std::move(bytes), layer->clip, compressed_label(layer->threshold) + " additive");
+  if (!file.empty()) {
+    layer->file = additive_name;
+    layer->lossy = decode_source(std::move(file), layer->clip, std::filesystem::path(additive_name).filename().string());
+  } else {
+    layer->threshold = threshold_mm * 0.001f;
+    std::vector<std::byte> bytes = compress_additive_bytes(layer->clip, layer->base, layer->threshold,
+                                                           session.skinned_mesh(additive), &layer->stats);
+    layer->lossy = decode_source(std::move(bytes), layer->clip, compressed_label(layer->threshold) + " additive");
+  }
   session.set_layer(std::move(layer));
 }
 

@@ -46,7 +46,9 @@ struct App {
   std::unique_ptr<PoseSource> lossy_source(std::vector<std::byte> bytes, const std::string& path, std::string label);
   // Makes clip `additive` of the source an additive layer relative to base_spec (CLIP[@TIME] of the source;
   // empty: the additive clip at 0), compressed at threshold_mm with its error bounded over that base, at
-  // weight. Throws UsageError for an unknown clip or a bad time, Error when the skeletons differ.
+  // weight. `additive` may instead be an additive .animz made from a clip of the source (its lossy layer; the
+  // base must then be given). Throws UsageError for an unknown clip or a bad time, Error when the skeletons
+  // differ or the file is not an additive clip of the source.
   void make_layer(const std::string& additive, const std::string& base_spec, float weight);
   void frame_camera();
   // Sets the frame size and inset; reframes when they change and auto_frame is on.

@@ -167,11 +167,14 @@ int run_headless(const Options& options) {
     const CompressStats& s = layer->stats;
     json << ",\n  \"additive\": {\"clip\": " << json_string(layer->clip_name)
          << ", \"base\": " << json_string(layer->base_spec) << ", \"weight\": " << json_float(layer->weight)
-         << ", \"threshold_mm\": " << json_float(layer->threshold * 1000.0f)
-         << ", \"raw_bytes\": " << layer->clip.raw_bytes() << ", \"compressed_bytes\": " << layer->lossy->size_bytes()
-         << ", \"compress_metric\": " << json_string(metric_name(s.metric))
-         << ", \"compress_joint_metric_max_mm\": " << json_number(s.joint_metric_error * 1000.0);
-    if (s.metric == MetricKind::Mesh) json << ", \"compress_mesh_max_mm\": " << json_number(s.mesh_max_error * 1000.0);
+         << ", \"file\": " << (layer->file.empty() ? "null" : json_string(layer->file))
+         << ", \"raw_bytes\": " << layer->clip.raw_bytes() << ", \"compressed_bytes\": " << layer->lossy->size_bytes();
+    if (layer->file.empty()) {
+      json << ", \"threshold_mm\": " << json_float(layer->threshold * 1000.0f)
+           << ", \"compress_metric\": " << json_string(metric_name(s.metric))
+           << ", \"compress_joint_metric_max_mm\": " << json_number(s.joint_metric_error * 1000.0);
+      if (s.metric == MetricKind::Mesh) json << ", \"compress_mesh_max_mm\": " << json_number(s.mesh_max_error * 1000.0);
+    }
     json << "}";
   }
   // In-process compression (--compress): the metric and both of its verified figures, every frame and midpoint.

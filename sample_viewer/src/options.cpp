@@ -24,9 +24,10 @@ void declare(Parser& p, Options& o, std::vector<std::string>& sources) {
   p.positional("SOURCE", "a glTF (.gltf/.glb), BVH (.bvh) or ACL (.acl.sjson) file", &sources, 1);
   p.text("--clip", "NAME|GLOB|INDEX", "the clip to open (default: the first, or the one --compressed was made from)",
          &o.clip);
-  p.text("--additive", "CLIP",
+  p.text("--additive", "CLIP|FILE.animz",
          "apply CLIP (of SOURCE) as an additive layer over --clip: made relative to --additive-base and\n"
-         "compressed in-process at --threshold with its error bounded over that base (docs/additive.md)",
+         "compressed in-process at --threshold with its error bounded over that base (docs/additive.md); or\n"
+         "FILE.animz, made by animz compress --additive-base from a clip of SOURCE (name its base too)",
          &o.additive);
   p.text("--additive-base", "CLIP[@TIME]",
          "the pose the additive layer is made relative to: CLIP of SOURCE at TIME seconds (default: the\n"

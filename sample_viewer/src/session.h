@@ -40,8 +40,9 @@ struct AdditiveLayer {
   Clip clip;                  // the additive clip (Clip::additive)
   std::vector<Transform> base;  // the base pose it is relative to
   std::unique_ptr<PoseSource> raw, lossy;  // raw: the additive clip as made; lossy: its .animz, decoded
-  CompressStats stats;        // of its compression
-  float threshold = 0.0f;     // metres
+  std::string file;           // the .animz it was read from; empty: compressed in-process
+  CompressStats stats;        // of its compression in-process
+  float threshold = 0.0f;     // metres; 0 for a file
   float weight = 1.0f;        // 0 to 1
 };
 

@@ -126,6 +126,11 @@ void additive_section(App& app) {
   ImGui::SetNextItemWidth(-FLT_MIN);
   if (ImGui::SliderFloat("##additive_weight", &weight, 0.0f, 1.0f, "additive weight %.2f"))
     app.session.set_layer_weight(weight);
+  if (!layer->file.empty()) {
+    ImGui::TextDisabled("%s -> %s, %s", format_bytes(layer->clip.raw_bytes()).c_str(),
+                        format_bytes(layer->lossy->size_bytes()).c_str(), layer->lossy->label().c_str());
+    return;
+  }
   ImGui::TextDisabled("%s -> %s at %s (%s metric: %s)", format_bytes(layer->clip.raw_bytes()).c_str(),
                       format_bytes(layer->lossy->size_bytes()).c_str(), format_mm(layer->threshold).c_str(),
                       metric_name(layer->stats.metric),
