@@ -433,7 +433,8 @@ TEST_CASE("viewer: an additive .animz file plays over the base it is named with"
   }
   REQUIRE(attack != nullptr);
   REQUIRE(idle != nullptr);
-  // As `animz compress knight.gltf --clip Attack --additive-base knight.gltf:Idle@0` makes it (joint metric).
+  // As `animz compress knight.gltf --clip Attack --additive-base knight.gltf:Idle@0` makes it, but with the
+  // library's default metric (joints; the CLI takes the knight's mesh metric).
   const std::vector<animz::Transform> base = animz::offline::base_pose(*idle, 0.0, "Idle@0");
   animz::offline::CompressSettings settings;
   settings.additive_base = base;
