@@ -279,6 +279,64 @@ TEST_CASE("a corrupted block byte fails the block's checksum") {
   CHECK(bad.empty());
 }
 
+TEST_CASE("a joint's stored rotation makes up for its parent's decoded error") {
+  // The search quantises a rotation against its parent as decoded (docs/codec.md, section 5): an animated
+  // joint's decoded local rotation then follows conj(decoded parent) * raw parent * raw local, the rotation that
+  // puts the joint where the clip has it (its object-space error is then its own), more closely than the raw
+  // local rotation (whose rounding would add the parent's error to the joint's).
+  struct Q {
+    double x, y, z, w;
+  };
+  auto widen = [](const Quat& q) { return Q{q.x, q.y, q.z, q.w}; };
+  auto mul = [](const Q& a, const Q& b) {
+    return Q{a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y, a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+             a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w, a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
+  };
+  auto conj = [](const Q& q) { return Q{-q.x, -q.y, -q.z, q.w}; };
+  auto angle = [](const Q& a, const Q& b) {  // of unit quaternions: float32 inputs are off by ~1e-7 in norm
+    const double na = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z + a.w * a.w);
+    const double nb = std::sqrt(b.x * b.x + b.y * b.y + b.z * b.z + b.w * b.w);
+    const double dot = std::fabs(a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w) / (na * nb);
+    return 2.0 * std::acos(std::min(1.0, dot));
+  };
+  const Clip clip = small_real_clip();
+  Decoded d;
+  d.bytes = compress(clip, {});
+  open_decoded(d);
+  const uint32_t n = clip.joint_count();
+  const auto& parents = clip.skeleton.parents;
+  std::vector<std::vector<Q>> decoded(clip.frame_count, std::vector<Q>(n));
+  std::vector<Transform> pose(n);
+  for (uint32_t f = 0; f < clip.frame_count; ++f) {
+    REQUIRE(d.sampler.sample(f / clip.sample_rate, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+    for (uint32_t k = 0; k < n; ++k) decoded[f][k] = widen(pose[k].rotation);
+  }
+  double to_raw = 0.0, to_compensating = 0.0;
+  uint32_t joints = 0;
+  for (uint32_t k = 0; k < n; ++k) {
+    if (parents[k] < 0) continue;
+    double moves = 0.0;  // animated in the file: its decoded rotation changes
+    for (uint32_t f = 1; f < clip.frame_count; ++f) moves = std::max(moves, angle(decoded[f][k], decoded[0][k]));
+    if (moves < 1e-4) continue;
+    ++joints;
+    for (uint32_t f = 0; f < clip.frame_count; ++f) {
+      Q raw_parent{0, 0, 0, 1}, decoded_parent{0, 0, 0, 1};  // object rotations of k's parent
+      for (int32_t a = parents[k]; a >= 0; a = parents[size_t(a)]) {
+        raw_parent = mul(widen(clip.at(f, uint32_t(a)).rotation), raw_parent);
+        decoded_parent = mul(decoded[f][size_t(a)], decoded_parent);
+      }
+      const Q raw_local = widen(clip.at(f, k).rotation);
+      to_raw += angle(decoded[f][k], raw_local);
+      to_compensating += angle(decoded[f][k], mul(conj(decoded_parent), mul(raw_parent, raw_local)));
+    }
+  }
+  MESSAGE(joints << " animated joints under a parent: summed angle to the raw local rotation " << to_raw
+                 << " rad, to the compensating one " << to_compensating << " rad");
+  REQUIRE(joints >= 10);
+  // Measured: 0.34 rad against 0.39; quantising the raw local rotations instead gives 0.33 against 0.29.
+  CHECK(to_compensating < to_raw);
+}
+
 TEST_CASE("block lengths: explicit ones hold the bound; the automatic one never loses to 16 on a short clip") {
   const Clip& cmu = clip_of(kBvh0101);
   const Clip c = frames(cmu, 300, 40);
