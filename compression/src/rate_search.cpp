@@ -62,7 +62,7 @@ class BlockSearch {
     scratch_.resize(size_t(frames_) * joints_);
     raw_object_.resize(size_t(frames_) * joints_);
     scratch_local_.resize(size_t(frames_) * joints_);
-    compensate_ = ctx_.compensate && ctx_.additive_base.empty();
+    compensate_ = ctx_.compensate;
     for (uint32_t f = 0; f < frames_; ++f) {
       DTransform* raw = &raw_object_[size_t(f) * joints_];
       compose_all(parents_, [&](uint32_t k) { return lift(k, qmath::widen(clip_.at(first_ + f, k))); }, raw, true);
@@ -157,11 +157,22 @@ class BlockSearch {
     return {div(d.x, parent.s.x), div(d.y, parent.s.y), div(d.z, parent.s.z)};
   }
 
+  // What joint k stores for a local rotation or translation the metric is to see: the value itself, or for a
+  // clip measured over an additive base, what lift() turns into it (base rotation times it; base offset plus it).
+  qmath::DQuat stored_rotation(uint32_t k, const qmath::DQuat& q) const {
+    return ctx_.additive_base.empty() ? q : qmath::mul(conj(ctx_.additive_base[k].q), q);
+  }
+  DVec3 stored_translation(uint32_t k, const DVec3& t) const {
+    if (ctx_.additive_base.empty()) return t;
+    const DVec3& b = ctx_.additive_base[k].t;
+    return {t.x - b.x, t.y - b.y, t.z - b.z};
+  }
+
   // The samples track i is quantised from: for a rotation or translation, the local value that puts the joint
   // where the raw clip has it, given its parent as decoded now, so that the parent's error is not passed on to
   // the joint and what hangs from it (a parent's rotation error then moves its children by its own bone's
-  // length, not by the lever arm to the farthest leaf); scales and roots, their raw samples. The format is
-  // unchanged: only the stored values differ.
+  // length, not by the lever arm to the farthest leaf); scales and roots, their raw samples. Over an additive
+  // base, the value whose lift() does that. The format is unchanged: only the stored values differ.
   const BlockSamples& target(uint32_t i) {
     const uint32_t sub = plan_.animated[i], j = sub / 3;
     const BlockSamples& raw = result_.samples[i];
@@ -171,14 +182,14 @@ class BlockSearch {
     if (sub % 3 == kTranslation) {
       for (uint32_t f = 0; f < frames_; ++f) {
         const size_t at = size_t(f) * joints_;
-        const DVec3 t = local_position(object_[at + p], raw_object_[at + j].t);
+        const DVec3 t = stored_translation(j, local_position(object_[at + p], raw_object_[at + j].t));
         target_.v[0][f] = float(t.x), target_.v[1][f] = float(t.y), target_.v[2][f] = float(t.z);
       }
       return target_;
     }
     for (uint32_t f = 0; f < frames_; ++f) {
       const size_t at = size_t(f) * joints_;
-      const qmath::DQuat q = qmath::mul(conj(object_[at + p].q), raw_object_[at + j].q);
+      const qmath::DQuat q = stored_rotation(j, qmath::mul(conj(object_[at + p].q), raw_object_[at + j].q));
       const double c[4] = {q.x, q.y, q.z, q.w};
       const double sign = c[raw.dropped] < 0.0 ? -1.0 : 1.0;
       for (uint32_t k = 0; k < 4; ++k) target_.v[k][f] = float(sign * c[k]);
@@ -226,9 +237,9 @@ class BlockSearch {
         lk = k == j ? l : local_[at + k];
         // A rotation not yet quantised (float) is modelled as what it will be: compensating its parent's error.
         if (compensate_ && k != j && parent && rate_of(k, kRotation) == kRateFloat)
-          lk.q = reachable(k, qmath::mul(conj(parent->q), raw_object_[at + k].q));
+          lk.q = reachable(k, stored_rotation(k, qmath::mul(conj(parent->q), raw_object_[at + k].q)));
         if (compensate_ && k != j && parent && rate_of(k, kTranslation) == kRateFloat)
-          lk.t = reachable(k, local_position(*parent, raw_object_[at + k].t));
+          lk.t = reachable(k, stored_translation(k, local_position(*parent, raw_object_[at + k].t)));
         o = compose(parent, lift(k, lk), false);
         const std::span<const Metric::Point> points = metric.search_points(k);
         if (points.empty()) continue;
