@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "gltf_builder.h"
 #include "test_data.h"
 
 using namespace animz;
@@ -233,6 +234,16 @@ TEST_CASE("mesh metric: weights not summing to 1, unweighted vertices, a joint t
   bad = m;
   bad.joints[0][0] = 9;
   CHECK(refused(bad, "joint 9"));
+  // A full influence list (more than 4 influences) that does not cover the vertices, or names a joint past them.
+  bad = m;
+  bad.influences = {{1, 1.0f}, {0, 1.0f}};
+  bad.influence_first = {0, 1, 2};
+  CHECK(refused(bad, "influence list"));
+  bad.influences.push_back({9, 0.5f});
+  bad.influence_first.push_back(3);
+  CHECK(refused(bad, "joint 9"));
+  bad.influences.back() = {2, 1.5f};
+  CHECK(refused(bad, "weight"));
 }
 
 namespace {
@@ -325,6 +336,146 @@ TEST_CASE("mesh metric: joints that skin nothing (sockets, IK poles, controls) a
   for (uint32_t j : {3u, 4u, 5u, 6u}) CHECK(worst[j] > 1e-5);
   // The joint-metric figure the CLI prints (3 cm in joint units, 3 mm in the world here) is within it too.
   CHECK(stats.joint_metric_error <= 1e-4);
+}
+
+namespace {
+
+// Largest displacement, over every frame and midpoint of the compressed clip, of vertices skinned here from
+// their own influence lists (skeleton joints, weights) and inverse binds, with the runtime's float matrices:
+// independent of SkinnedMesh and of the importer.
+struct Skin {
+  std::vector<Vec3> positions;
+  std::vector<std::vector<std::pair<int32_t, double>>> influences;
+  std::vector<Mat4> inverse_bind;  // per skeleton joint
+};
+
+double max_displacement(const Clip& clip, const Skin& skin, const std::vector<std::byte>& bytes) {
+  ClipView view;
+  REQUIRE(ClipView::open(bytes, view) == Status::Ok);
+  ClipSampler sampler;
+  REQUIRE(sampler.init(view, {}, clip.skeleton.rest) == Status::Ok);
+  const size_t n = clip.joint_count();
+  std::vector<Transform> raw(n), lossy(n);
+  std::vector<Mat4> a(n), b(n);
+  auto apply = [](const Mat4& m, const double* p, double* out) {
+    for (int r = 0; r < 4; ++r) out[r] = m.m[r] * p[0] + m.m[4 + r] * p[1] + m.m[8 + r] * p[2] + m.m[12 + r] * p[3];
+  };
+  double worst = 0.0;
+  for (uint32_t step = 0; step + 1 < 2 * clip.frame_count; ++step) {
+    const double t = step * 0.5 / clip.sample_rate;
+    sample_local(clip, t, Wrap::Clamp, raw.data());
+    REQUIRE(sampler.sample(t, Looping::Clamp, Rounding::None, lossy) == Status::Ok);
+    REQUIRE(local_to_object(raw, clip.skeleton.parents, a) == Status::Ok);
+    REQUIRE(local_to_object(lossy, clip.skeleton.parents, b) == Status::Ok);
+    for (size_t v = 0; v < skin.positions.size(); ++v) {
+      const double p[4] = {skin.positions[v].x, skin.positions[v].y, skin.positions[v].z, 1};
+      double d[3] = {0, 0, 0};
+      for (const auto& [j, w] : skin.influences[v]) {
+        double bind[4], x[4], y[4];
+        apply(skin.inverse_bind[size_t(j)], p, bind);
+        apply(a[size_t(j)], bind, x);
+        apply(b[size_t(j)], bind, y);
+        for (int r = 0; r < 3; ++r) d[r] += w * (x[r] - y[r]);
+      }
+      worst = std::max(worst, std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("mesh metric: a glTF vertex with 8 influences (JOINTS_1/WEIGHTS_1) is bounded through all of them") {
+  // Eight joints j1..j8 under a root, 0.1 m apart along x. Vertex 0, 5 m above them, is skinned to all eight
+  // with weight 0.25 each (summing to 2: a glTF client normalises them to 0.125); j5..j8, which only
+  // JOINTS_1 names, are the ones that turn. Vertices 1 and 2 are on j1 alone.
+  test::Builder b;
+  std::vector<float> ibm;
+  for (int k = 0; k <= 8; ++k)
+    for (float x : {1.f, 0.f, 0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 0.f, 1.f, 0.f, -0.1f * float(k), 0.f, 0.f, 1.f})
+      ibm.push_back(x);
+  const int a_ibm = b.floats(ibm, "MAT4", 16);
+  const int pos = b.floats({0, 5, 0, 0.1f, 0, 0.05f, 0.1f, 0.05f, 0}, "VEC3", 3);
+  const int j0 = b.ubytes({1, 2, 3, 4, 1, 0, 0, 0, 1, 0, 0, 0}, "VEC4", 4);
+  const int w0 = b.floats({0.25f, 0.25f, 0.25f, 0.25f, 1, 0, 0, 0, 1, 0, 0, 0}, "VEC4", 4);
+  const int j1 = b.ubytes({5, 6, 7, 8, 0, 0, 0, 0, 0, 0, 0, 0}, "VEC4", 4);
+  const int w1 = b.floats({0.25f, 0.25f, 0.25f, 0.25f, 0, 0, 0, 0, 0, 0, 0, 0}, "VEC4", 4);
+  const int idx = b.ushorts({0, 1, 2});
+  std::vector<float> times, turns[4];
+  for (int f = 0; f <= 30; ++f) {
+    times.push_back(float(f) / 30.0f);
+    for (int k = 0; k < 4; ++k) {
+      const float h = 0.15f * std::sin(0.2f * float(f) * float(k + 1));
+      for (float c : {0.f, 0.f, std::sin(h), std::cos(h)}) turns[k].push_back(c);
+    }
+  }
+  const int t = b.floats(times, "SCALAR", 1);
+  std::string nodes = "{\"name\":\"root\",\"children\":[1,2,3,4,5,6,7,8]}", samplers, channels;
+  for (int k = 1; k <= 8; ++k)
+    nodes += ",{\"name\":\"j" + std::to_string(k) + "\",\"translation\":[" + std::to_string(0.1 * k) + ",0,0]}";
+  for (int k = 0; k < 4; ++k) {
+    const int r = b.floats(turns[k], "VEC4", 4);
+    samplers += std::string(k ? "," : "") + "{\"input\":" + std::to_string(t) + ",\"output\":" + std::to_string(r) + "}";
+    channels += std::string(k ? "," : "") + "{\"sampler\":" + std::to_string(k) + ",\"target\":{\"node\":" +
+                std::to_string(5 + k) + ",\"path\":\"rotation\"}}";
+  }
+  const std::string body =
+      "\"nodes\":[" + nodes + ",{\"name\":\"body\",\"mesh\":0,\"skin\":0}],\"skins\":[{\"joints\":[0,1,2,3,4,5,6,7,8],"
+      "\"inverseBindMatrices\":" + std::to_string(a_ibm) + "}],\"meshes\":[{\"primitives\":[{\"attributes\":{"
+      "\"POSITION\":" + std::to_string(pos) + ",\"JOINTS_0\":" + std::to_string(j0) + ",\"WEIGHTS_0\":" +
+      std::to_string(w0) + ",\"JOINTS_1\":" + std::to_string(j1) + ",\"WEIGHTS_1\":" + std::to_string(w1) +
+      "},\"indices\":" + std::to_string(idx) + "}]}],\"animations\":[{\"name\":\"turn\",\"samplers\":[" + samplers +
+      "],\"channels\":[" + channels + "]}]";
+  test::TempDir dir;
+  const Import im = import_file(dir.write("eight.gltf", b.json(body, "data:application/octet-stream;base64," +
+                                                                       test::base64(b.bin))));
+  REQUIRE(im.clips.size() == 1);
+  REQUIRE(im.mesh.has_value());
+  const Clip& clip = im.clips[0];
+  const SkinnedMesh& mesh = *im.mesh;
+  std::vector<int32_t> joint(9);
+  for (int k = 0; k <= 8; ++k) joint[size_t(k)] = clip.skeleton.find(k ? "j" + std::to_string(k) : "root");
+
+  // The importer keeps all 8, normalised as a glTF client does; the GPU's 4 are the largest, renormalised.
+  REQUIRE(mesh.influence_first.size() == 4);
+  REQUIRE(mesh.influence_first[1] == 8);
+  for (uint32_t i = 0; i < 8; ++i) {
+    CHECK(mesh.influences[i].joint == joint[i + 1]);
+    CHECK(mesh.influences[i].weight == doctest::Approx(0.125));
+  }
+  CHECK(mesh.weights[0][0] == doctest::Approx(0.25));
+  // The metric puts vertex 0 on j8 too, in j8's bind space, with its total weight 1.
+  const Metric metric(clip.skeleton, clip.joint_error, MetricKind::Mesh, &mesh);
+  bool on_j8 = false;
+  for (const Metric::Point& p : metric.points(uint32_t(joint[8])))
+    on_j8 = on_j8 || (std::fabs(p.x + 0.8) < 1e-6 && std::fabs(p.y - 5.0) < 1e-6 && p.factor == doctest::Approx(1.0));
+  CHECK(on_j8);
+
+  // Compressed with the mesh, the vertex moves at most the bound, skinned here with all 8 influences.
+  Skin skin;
+  skin.positions = {{0, 5, 0}, {0.1f, 0, 0.05f}, {0.1f, 0.05f, 0}};
+  for (int k = 1; k <= 8; ++k) skin.influences.resize(1), skin.influences[0].push_back({joint[size_t(k)], 0.125});
+  skin.influences.push_back({{joint[1], 1.0}});
+  skin.influences.push_back({{joint[1], 1.0}});
+  skin.inverse_bind.resize(clip.joint_count());
+  for (int k = 0; k <= 8; ++k)
+    std::copy(ibm.begin() + 16 * k, ibm.begin() + 16 * (k + 1), skin.inverse_bind[size_t(joint[size_t(k)])].m);
+  CompressSettings settings;
+  settings.threads = 1;
+  settings.mesh = &mesh;
+  CompressStats stats;
+  const std::vector<std::byte> bytes = compress(clip, settings, &stats);
+  const double all = max_displacement(clip, skin, bytes);
+  CHECK(all <= 1e-4 * 1.0001);
+  CHECK(all == doctest::Approx(stats.mesh_max_error).epsilon(0.01));
+  // The same mesh with set 0 alone (what reading only JOINTS_0/WEIGHTS_0 gives): j5..j8 then skin nothing and
+  // are held at a 3 cm shell only, and the vertex 5 m away moves by far more than the bound.
+  SkinnedMesh four = mesh;
+  four.influences.clear();
+  four.influence_first.clear();
+  settings.mesh = &four;
+  const double four_only = max_displacement(clip, skin, compress(clip, settings));
+  CHECK(four_only > 1e-4 * 2);
 }
 
 TEST_CASE("metric record: written for the vertex metric with its figures, kind alone without a skeleton, none for joint") {

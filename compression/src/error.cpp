@@ -114,15 +114,15 @@ double mesh_error(const SkinnedMesh& mesh, const Skeleton& skeleton, const Trans
   for (size_t v = 0; v < mesh.positions.size(); ++v) {
     const Vec3& p = mesh.positions[v];
     double d[3] = {0, 0, 0};
-    for (int i = 0; i < 4; ++i) {
-      const double wt = mesh.weights[v][size_t(i)];
-      if (wt == 0.0 || mesh.joints[v][size_t(i)] >= n) continue;
-      const double* A = &ma[size_t(mesh.joints[v][size_t(i)]) * 12];
-      const double* B = &mb[size_t(mesh.joints[v][size_t(i)]) * 12];
+    mesh.for_each_influence(v, [&](uint16_t joint, float weight) {
+      const double wt = weight;
+      if (wt == 0.0 || joint >= n) return;
+      const double* A = &ma[size_t(joint) * 12];
+      const double* B = &mb[size_t(joint) * 12];
       for (int r = 0; r < 3; ++r)
         d[r] += wt * ((A[r] - B[r]) * p.x + (A[3 + r] - B[3 + r]) * p.y + (A[6 + r] - B[6 + r]) * p.z +
                       (A[9 + r] - B[9 + r]));
-    }
+    });
     const double e = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (e > worst) {
       worst = e;

@@ -804,6 +804,7 @@ class Importer {
     }
     if (mesh.positions.empty()) return;
     note("the meshes move rigidly with their nodes (no skin)");
+    finish_influences(mesh);
     out_.mesh = std::move(mesh);
   }
 
@@ -957,7 +958,15 @@ class Importer {
       note("the skinned meshes have no triangles: no mesh");
       return;
     }
+    finish_influences(mesh);
     out_.mesh = std::move(mesh);
+  }
+
+  // The full influence lists are kept only when some vertex needs them (SkinnedMesh::influences).
+  void finish_influences(SkinnedMesh& mesh) const {
+    if (mesh_has_more_than_4_) return;
+    mesh.influences = {};
+    mesh.influence_first = {};
   }
 
   static double max_difference(const glm::dmat4& a, const glm::dmat4& b) {
@@ -981,7 +990,6 @@ class Importer {
     };
     const int pos = attribute("POSITION"), nrm = attribute("NORMAL");
     const int j0 = attribute("JOINTS_0"), w0 = attribute("WEIGHTS_0");
-    const int j1 = attribute("JOINTS_1"), w1 = attribute("WEIGHTS_1");
     if (pos < 0 || (rigid < 0 && (j0 < 0 || w0 < 0))) {
       note(where + (rigid < 0 ? ": no POSITION, JOINTS_0 or WEIGHTS_0: skipped" : ": no POSITION: skipped"));
       return;
@@ -1001,66 +1009,74 @@ class Importer {
     };
     const std::vector<double> normals =
         nrm >= 0 ? per_vertex(nrm, TINYGLTF_TYPE_VEC3, "NORMAL") : std::vector<double>{};
-    std::vector<double> joint_idx, weight;
-    if (rigid < 0) {
-      joint_idx = per_vertex(j0, TINYGLTF_TYPE_VEC4, "JOINTS_0");
-      weight = per_vertex(w0, TINYGLTF_TYPE_VEC4, "WEIGHTS_0");
+    // Every set of influences: JOINTS_0/WEIGHTS_0, JOINTS_1/WEIGHTS_1, ... while both of a set are present.
+    std::vector<std::vector<double>> joint_sets, weight_sets;
+    for (size_t k = 0; rigid < 0; ++k) {
+      const std::string jn = "JOINTS_" + std::to_string(k), wn = "WEIGHTS_" + std::to_string(k);
+      const int ja = attribute(jn.c_str()), wa = attribute(wn.c_str());
+      if (ja < 0 || wa < 0) {
+        if (ja >= 0 || wa >= 0) note(where + ": " + (ja >= 0 ? jn : wn) + " without its pair: ignored");
+        break;
+      }
+      joint_sets.push_back(per_vertex(ja, TINYGLTF_TYPE_VEC4, jn.c_str()));
+      weight_sets.push_back(per_vertex(wa, TINYGLTF_TYPE_VEC4, wn.c_str()));
     }
-    size_t influences = 4;
-    if (rigid < 0 && j1 >= 0 && w1 >= 0) {
-      const std::vector<double> ji = per_vertex(j1, TINYGLTF_TYPE_VEC4, "JOINTS_1");
-      const std::vector<double> wi = per_vertex(w1, TINYGLTF_TYPE_VEC4, "WEIGHTS_1");
-      std::vector<double> jm(count * 8), wm(count * 8);
-      for (size_t v = 0; v < count; ++v)
-        for (size_t i = 0; i < 4; ++i) {
-          jm[v * 8 + i] = joint_idx[v * 4 + i], jm[v * 8 + 4 + i] = ji[v * 4 + i];
-          wm[v * 8 + i] = weight[v * 4 + i], wm[v * 8 + 4 + i] = wi[v * 4 + i];
-        }
-      joint_idx.swap(jm);
-      weight.swap(wm);
-      influences = 8;
-      note(where + ": 8 joint influences per vertex reduced to the 4 largest");
-    }
+    const size_t influences = 4 * joint_sets.size();
 
     const uint32_t base = uint32_t(mesh.positions.size());
     if (uint64_t(base) + count > UINT32_MAX) fail(where + ": more than 2^32 vertices in all");
-    size_t unweighted = 0;
+    if (mesh.influence_first.empty()) mesh.influence_first.push_back(0);
+    size_t unweighted = 0, more_than_4 = 0;
     for (size_t v = 0; v < count; ++v) {
       mesh.positions.push_back({float(p[v * 3]), float(p[v * 3 + 1]), float(p[v * 3 + 2])});
       if (rigid >= 0) {
         mesh.joints.push_back({uint16_t(rigid), 0, 0, 0});
         mesh.weights.push_back({1.0f, 0.0f, 0.0f, 0.0f});
+        mesh.influences.push_back({uint16_t(rigid), 1.0f});
+        mesh.influence_first.push_back(uint32_t(mesh.influences.size()));
         continue;
       }
-      // The largest 4 influences, renormalised.
-      std::array<std::pair<double, uint16_t>, 8> inf{};
+      // Every influence, normalised to sum 1 as glTF clients skin (for the metric), and the 4 largest of them
+      // renormalised (for a GPU's 4).
+      std::vector<std::pair<double, uint16_t>>& inf = influence_scratch_;
+      inf.clear();
       double sum = 0.0;
       for (size_t i = 0; i < influences; ++i) {
-        const double w = weight[v * influences + i];
-        const double j = joint_idx[v * influences + i];
+        const double w = weight_sets[i / 4][v * 4 + i % 4];
+        const double j = joint_sets[i / 4][v * 4 + i % 4];
+        if (!std::isfinite(w)) fail(where + ": vertex " + std::to_string(v) + " has a weight that is not finite");
         if (w < 0.0) fail(where + ": vertex " + std::to_string(v) + " has a negative weight " + num(w));
         if (w > 0.0 && !(j >= 0 && j < double(remap.size()) && j == std::floor(j)))
           fail(where + ": vertex " + std::to_string(v) + " has joint " + num(j) + ", the skin has " +
                std::to_string(remap.size()) + " joints");
-        inf[i] = {w, w > 0.0 ? uint16_t(remap[size_t(j)]) : uint16_t(0)};
-        sum += w;
+        if (w > 0.0) inf.push_back({w, uint16_t(remap[size_t(j)])}), sum += w;
       }
-      std::stable_sort(inf.begin(), inf.begin() + std::ptrdiff_t(influences),
-                       [](const auto& a, const auto& b) { return a.first > b.first; });
-      double kept = inf[0].first + inf[1].first + inf[2].first + inf[3].first;
       if (!(sum > 0.0)) {
         ++unweighted;
-        inf[0] = {1.0, uint16_t(remap[0])};
-        kept = 1.0;
+        inf.assign(1, {1.0, uint16_t(remap[0])});
+        sum = 1.0;
       }
+      more_than_4 += inf.size() > 4;
+      for (const auto& [w, j] : inf) mesh.influences.push_back({j, float(w / sum)});
+      mesh.influence_first.push_back(uint32_t(mesh.influences.size()));
+      std::stable_sort(inf.begin(), inf.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      inf.resize(std::min<size_t>(inf.size(), 4));
+      double kept = 0.0;
+      for (const auto& i : inf) kept += i.first;
       std::array<uint16_t, 4> js{};
       std::array<float, 4> ws{};
-      for (size_t i = 0; i < 4; ++i) js[i] = inf[i].second, ws[i] = float(inf[i].first / kept);
+      for (size_t i = 0; i < inf.size(); ++i) js[i] = inf[i].second, ws[i] = float(inf[i].first / kept);
       mesh.joints.push_back(js);
       mesh.weights.push_back(ws);
     }
     if (unweighted)
       note(where + ": " + std::to_string(unweighted) + " vertices without weights are bound to the skin's first joint");
+    if (more_than_4) {
+      note(where + ": " + std::to_string(more_than_4) + " vertices have more than 4 joint influences (" +
+           std::to_string(joint_sets.size()) +
+           " JOINTS_n/WEIGHTS_n sets): the error metric uses all of them, the mesh's 4 the largest");
+      mesh_has_more_than_4_ = true;
+    }
 
     std::vector<uint32_t> idx;
     if (prim.indices >= 0) {
@@ -1131,6 +1147,8 @@ class Importer {
   std::vector<Trs> rest_;
   std::vector<std::optional<Trs>> trs_;
   std::map<int, std::vector<double>> times_;
+  std::vector<std::pair<double, uint16_t>> influence_scratch_;  // one vertex's influences (add_primitive)
+  bool mesh_has_more_than_4_ = false;
 };
 
 // Keeps the encoded bytes of an image stored under a uri, for a writer to embed (gltf::Loaded::image_bytes).

@@ -90,19 +90,30 @@ void validate(const SkinnedMesh& m, const Skeleton& skeleton, const std::string&
     for (float x : m.inverse_bind[j])
       if (!std::isfinite(x))
         throw Error(what + ": the inverse bind matrix of joint '" + skeleton.names[j] + "' is not finite");
+  if (!m.influence_first.empty()) {
+    if (m.influence_first.size() != v_count + 1 || m.influence_first[0] != 0 ||
+        m.influence_first.back() != m.influences.size())
+      throw Error(what + ": the mesh's influence list does not cover its " + std::to_string(v_count) + " vertices");
+    for (size_t v = 0; v < v_count; ++v)
+      if (m.influence_first[v + 1] < m.influence_first[v])
+        throw Error(what + ": vertex " + std::to_string(v) + " has a negative count of influences");
+  } else if (!m.influences.empty()) {
+    throw Error(what + ": the mesh has influences but no influence_first");
+  }
   for (size_t v = 0; v < v_count; ++v) {
     const Vec3& p = m.positions[v];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
       throw Error(what + ": vertex " + std::to_string(v) + " has a position that is not finite");
-    for (size_t i = 0; i < 4; ++i) {
-      const float w = m.weights[v][i];
+    auto check = [&](uint16_t joint, float w) {
       if (!(w >= 0.0f && w <= 1.0001f))
         throw Error(what + ": vertex " + std::to_string(v) + " has weight " + std::to_string(w) +
                     " (weights must be in [0, 1])");
-      if (w > 0.0f && m.joints[v][i] >= n)
-        throw Error(what + ": vertex " + std::to_string(v) + " is skinned to joint " + std::to_string(m.joints[v][i]) +
+      if (w > 0.0f && joint >= n)
+        throw Error(what + ": vertex " + std::to_string(v) + " is skinned to joint " + std::to_string(joint) +
                     ", the skeleton has " + std::to_string(n) + " joints");
-    }
+    };
+    for (size_t i = 0; i < 4; ++i) check(m.joints[v][i], m.weights[v][i]);
+    m.for_each_influence(v, check);
   }
 }
 
@@ -120,18 +131,20 @@ SkinnedMesh fit_mesh(const SkinnedMesh& mesh, const Skeleton& from, const Skelet
   out.inverse_bind.assign(to.joint_count(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
   for (uint32_t j = 0; j < from.joint_count(); ++j)
     if (map[j] >= 0) out.inverse_bind[size_t(map[j])] = mesh.inverse_bind[j];
-  for (size_t v = 0; v < mesh.joints.size(); ++v)
-    for (size_t i = 0; i < 4; ++i) {
-      if (mesh.weights[v][i] == 0.0f) {
-        out.joints[v][i] = 0;
-        continue;
-      }
-      const int32_t k = map[mesh.joints[v][i]];
-      if (k < 0)
-        throw Error(what + ": joint '" + from.names[mesh.joints[v][i]] + "' skins vertex " + std::to_string(v) +
-                    " but the clip's skeleton has no joint of that name");
-      out.joints[v][i] = uint16_t(k);
-    }
+  auto mapped = [&](uint16_t joint, float weight, size_t v) -> uint16_t {
+    if (weight == 0.0f) return 0;
+    const int32_t k = map[joint];
+    if (k < 0)
+      throw Error(what + ": joint '" + from.names[joint] + "' skins vertex " + std::to_string(v) +
+                  " but the clip's skeleton has no joint of that name");
+    return uint16_t(k);
+  };
+  for (size_t v = 0; v < mesh.joints.size(); ++v) {
+    for (size_t i = 0; i < 4; ++i) out.joints[v][i] = mapped(mesh.joints[v][i], mesh.weights[v][i], v);
+    if (!mesh.influence_first.empty())
+      for (uint32_t k = mesh.influence_first[v]; k < mesh.influence_first[v + 1]; ++k)
+        out.influences[k].joint = mapped(mesh.influences[k].joint, mesh.influences[k].weight, v);
+  }
   return out;
 }
 
@@ -169,17 +182,16 @@ Metric::Metric(const Skeleton& skeleton, const std::vector<JointError>& settings
     for (size_t v = 0; v < v_count; ++v) {
       const Vec3& p = m.positions[v];
       double total = 0.0;
-      for (size_t i = 0; i < 4; ++i) total += m.weights[v][i];
+      m.for_each_influence(v, [&](uint16_t, float w) { total += w; });
       // A vertex without weight skins to the origin in every pose: it never moves.
       if (total == 0.0) continue;
-      for (size_t i = 0; i < 4; ++i) {
-        if (m.weights[v][i] == 0.0f) continue;
-        const auto& b = m.inverse_bind[m.joints[v][i]];
+      m.for_each_influence(v, [&](uint16_t joint, float w) {
+        if (w == 0.0f) return;
+        const auto& b = m.inverse_bind[joint];
         const double x = p.x, y = p.y, z = p.z;
-        mesh_points[m.joints[v][i]].push_back({b[0] * x + b[4] * y + b[8] * z + b[12],
-                                               b[1] * x + b[5] * y + b[9] * z + b[13],
-                                               b[2] * x + b[6] * y + b[10] * z + b[14], total});
-      }
+        mesh_points[joint].push_back({b[0] * x + b[4] * y + b[8] * z + b[12], b[1] * x + b[5] * y + b[9] * z + b[13],
+                                      b[2] * x + b[6] * y + b[10] * z + b[14], total});
+      });
     }
     // A joint that skins nothing moves no vertex, yet an engine may attach a prop to it or solve IK from it (rig
     // controls, poles, sockets): it keeps the vertex metric's shell, so it is held as the vertex metric holds it

@@ -17,11 +17,34 @@ namespace animz::offline {
 struct SkinnedMesh {
   std::vector<Vec3> positions;
   std::vector<Vec3> normals;
-  std::vector<std::array<uint16_t, 4>> joints;  // skeleton joint indices
-  std::vector<std::array<float, 4>> weights;    // in [0, 1]; importers make them sum to 1
+  // The 4 largest influences of each vertex (what a GPU skins with): skeleton joint indices and weights in
+  // [0, 1]; importers make them sum to 1.
+  std::vector<std::array<uint16_t, 4>> joints;
+  std::vector<std::array<float, 4>> weights;
+  // Every influence, when some vertex has more than 4 (glTF JOINTS_1/WEIGHTS_1 and further sets), with the
+  // weights a glTF client skins with (normalised to sum 1 over all of them): vertex v's are
+  // influences[influence_first[v] .. influence_first[v + 1]). Empty otherwise (joints and weights are then all
+  // of them). The error metric and mesh_error (error.h) read these when present.
+  struct Influence {
+    uint16_t joint = 0;
+    float weight = 0.0f;
+  };
+  std::vector<Influence> influences;
+  std::vector<uint32_t> influence_first;  // positions.size() + 1 entries, or none
   std::vector<uint32_t> indices;                // triangles
   // Per skeleton joint, column-major 4x4: object space -> that joint's bind space. Identity for joints no skin uses.
   std::vector<std::array<float, 16>> inverse_bind;
+
+  // Calls f(joint, weight) for every influence of vertex v (zero weights included): all of them, not only the 4
+  // largest. v < positions.size(); the mesh must be valid (metric.h's validate).
+  template <typename F>
+  void for_each_influence(size_t v, F&& f) const {
+    if (influence_first.empty()) {
+      for (size_t i = 0; i < 4; ++i) f(joints[v][i], weights[v][i]);
+      return;
+    }
+    for (uint32_t k = influence_first[v]; k < influence_first[v + 1]; ++k) f(influences[k].joint, influences[k].weight);
+  }
 
   // The joint with the largest weight on vertex v (the first of equal ones), for reports. v < positions.size().
   uint32_t main_joint(size_t v) const {
