@@ -478,6 +478,90 @@ TEST_CASE("mesh metric: a glTF vertex with 8 influences (JOINTS_1/WEIGHTS_1) is 
   CHECK(four_only > 1e-4 * 2);
 }
 
+TEST_CASE("mesh metric: meshes without a skin on or below a joint node of a skinned glTF move rigidly with it") {
+  // root > arm > hand > sword. A body triangle is skinned to the arm; the hand (a skin joint that skins nothing)
+  // carries a guard mesh on its own node, and the sword node below it (not a joint: no skin names it) a blade
+  // 1.5 m from the hand, turned 90 degrees about z. Rest = bind: no rotation in the joints' rest poses.
+  test::Builder b;
+  const int a_ibm = b.floats({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1,  1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0,
+                              0, -1, 0, 1, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -0.5f, -1, 0, 1},
+                             "MAT4", 16);
+  const int body = b.floats({0, 1, 0, 0.2f, 1, 0, 0, 1.3f, 0}, "VEC3", 3);
+  const int joints = b.ubytes({1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}, "VEC4", 4);
+  const int weights = b.floats({1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}, "VEC4", 4);
+  const int guard = b.floats({0.1f, 0, 0, 0, 0.1f, 0, 0, 0, 0.1f}, "VEC3", 3);
+  const int blade = b.floats({0.5f, 0, 0, 0, 0.2f, 0, 0.5f, 0, 0.1f}, "VEC3", 3);
+  std::vector<float> times, arm_r, hand_r;
+  for (int f = 0; f <= 30; ++f) {
+    times.push_back(float(f) / 30.0f);
+    const float ha = 0.2f * std::sin(0.3f * float(f)), hh = 0.3f * std::sin(0.5f * float(f) + 1.0f);
+    for (float c : {0.f, 0.f, std::sin(ha), std::cos(ha)}) arm_r.push_back(c);
+    for (float c : {std::sin(hh) * 0.6f, 0.f, std::sin(hh) * 0.8f, std::cos(hh)}) hand_r.push_back(c);
+  }
+  const int t = b.floats(times, "SCALAR", 1), ar = b.floats(arm_r, "VEC4", 4), hr = b.floats(hand_r, "VEC4", 4);
+  auto prim = [](int pos, const std::string& skin) {
+    return "{\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(pos) + skin + "}}]}";
+  };
+  const std::string body_json =
+      "\"nodes\":[{\"name\":\"root\",\"children\":[1]},{\"name\":\"arm\",\"translation\":[0,1,0],\"children\":[2]},"
+      "{\"name\":\"hand\",\"translation\":[0.5,0,0],\"children\":[3],\"mesh\":1},"
+      "{\"name\":\"sword\",\"translation\":[0,1,0],\"rotation\":[0,0,0.70710678,0.70710678],\"mesh\":2},"
+      "{\"name\":\"body\",\"mesh\":0,\"skin\":0}],"
+      "\"skins\":[{\"joints\":[0,1,2],\"inverseBindMatrices\":" + std::to_string(a_ibm) + "}],\"meshes\":[" +
+      prim(body, ",\"JOINTS_0\":" + std::to_string(joints) + ",\"WEIGHTS_0\":" + std::to_string(weights)) + "," +
+      prim(guard, "") + "," + prim(blade, "") + "],\"animations\":[{\"name\":\"swing\",\"samplers\":[{\"input\":" +
+      std::to_string(t) + ",\"output\":" + std::to_string(ar) + "},{\"input\":" + std::to_string(t) + ",\"output\":" +
+      std::to_string(hr) + "}],\"channels\":[{\"sampler\":0,\"target\":{\"node\":1,\"path\":\"rotation\"}},"
+      "{\"sampler\":1,\"target\":{\"node\":2,\"path\":\"rotation\"}}]}]";
+  test::TempDir dir;
+  const Import im = import_file(
+      dir.write("sword.gltf", b.json(body_json, "data:application/octet-stream;base64," + test::base64(b.bin))));
+  REQUIRE(im.clips.size() == 1);
+  REQUIRE(im.mesh.has_value());
+  const Clip& clip = im.clips[0];
+  const SkinnedMesh& mesh = *im.mesh;
+  const int32_t arm = clip.skeleton.find("arm"), hand = clip.skeleton.find("hand");
+  CHECK(clip.skeleton.find("sword") < 0);  // a mesh node, not a joint
+  size_t rigid_notes = 0;
+  for (const std::string& n : im.notes) rigid_notes += n.find("moves rigidly with joint 'hand'") != std::string::npos;
+  CHECK(rigid_notes == 2);
+
+  // Where the vertices are at rest (world = object space here), worked out by hand: the guard at the hand
+  // (0.5, 1, 0), the blade at hand + (0, 1, 0) + rotate_z90(p).
+  Skin skin;
+  skin.positions = {{0, 1, 0},      {0.2f, 1, 0},     {0, 1.3f, 0},     {0.6f, 1, 0},    {0.5f, 1.1f, 0},
+                    {0.5f, 1, 0.1f}, {0.5f, 2.5f, 0}, {0.3f, 2.0f, 0}, {0.5f, 2.5f, 0.1f}};
+  for (size_t v = 0; v < 9; ++v) skin.influences.push_back({{v < 3 ? arm : hand, 1.0}});
+  skin.inverse_bind.assign(clip.joint_count(), Mat4{{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}});
+  skin.inverse_bind[size_t(arm)].m[13] = -1;
+  skin.inverse_bind[size_t(hand)].m[12] = -0.5f, skin.inverse_bind[size_t(hand)].m[13] = -1;
+  REQUIRE(mesh.positions.size() == 9);
+  for (size_t v = 0; v < 9; ++v) {
+    INFO("vertex " << v);
+    CHECK(mesh.joints[v][0] == uint16_t(v < 3 ? arm : hand));
+    CHECK(mesh.weights[v][0] == 1.0f);
+    CHECK(mesh.positions[v].x == doctest::Approx(skin.positions[v].x).epsilon(1e-6));
+    CHECK(mesh.positions[v].y == doctest::Approx(skin.positions[v].y).epsilon(1e-6));
+    CHECK(mesh.positions[v].z == doctest::Approx(skin.positions[v].z).epsilon(1e-6));
+  }
+
+  // Compressed with the file's mesh, the blade 1.5 m from the hand stays within the bound; with the body alone
+  // (the mesh the importer gave before), the hand is held at a 3 cm shell only and the blade's tip moves far more.
+  CompressSettings settings;
+  settings.threads = 1;
+  settings.mesh = &mesh;
+  CompressStats stats;
+  const double with = max_displacement(clip, skin, compress(clip, settings, &stats));
+  CHECK(with <= 1e-4 * 1.0001);
+  CHECK(with == doctest::Approx(stats.mesh_max_error).epsilon(0.01));
+  SkinnedMesh body_only = mesh;
+  body_only.positions.resize(3), body_only.joints.resize(3), body_only.weights.resize(3), body_only.normals.clear();
+  body_only.indices.resize(3);
+  settings.mesh = &body_only;
+  const double without = max_displacement(clip, skin, compress(clip, settings));
+  CHECK(without > 1e-4 * 2);
+}
+
 TEST_CASE("metric record: written for the vertex metric with its figures, kind alone without a skeleton, none for joint") {
   const Clip clip = hierarchy_clip(12, 40, true);
   CompressSettings settings;

@@ -768,6 +768,21 @@ class Importer {
   // (a Y-up root, say): positions become B v and inverse_bind absorbs B^-1, which skins identically and puts
   // the unskinned mesh where the skeleton's rest pose is. Otherwise (Castle Game Engine's exports pose their
   // nodes) positions and inverse_bind stay as the file has them.
+  // The skeleton joint of the nearest node at or above `node` that is one, or -1.
+  int32_t nearest_joint(int node) const {
+    int k = node;
+    while (k >= 0 && joint_of_node_[size_t(k)] < 0) k = parent_[size_t(k)];
+    return k < 0 ? -1 : joint_of_node_[size_t(k)];
+  }
+
+  // A node's rest placement in the scene: its transforms from the root down (a mesh node's own transform
+  // places a mesh without a skin).
+  glm::dmat4 rest_placement(int node) {
+    glm::dmat4 placed(1.0);
+    for (int a = node; a >= 0; a = parent_[size_t(a)]) placed = to_matrix(node_trs(a)) * placed;
+    return placed;
+  }
+
   // A file without a skin (node animation): each mesh moves rigidly with the nearest node of the skeleton at or
   // above its own node, as one joint of weight 1 whose inverse bind is that joint's rest pose.
   void load_rigid_meshes() {
@@ -788,19 +803,15 @@ class Importer {
       if (node.mesh < 0) continue;
       if (size_t(node.mesh) >= m_.meshes.size())
         fail(node_label(int(i)) + ": mesh " + std::to_string(node.mesh) + " does not exist");
-      int k = int(i);
-      while (k >= 0 && joint_of_node_[size_t(k)] < 0) k = parent_[size_t(k)];
+      const int32_t k = nearest_joint(int(i));
       if (k < 0) {
         note(node_label(int(i)) + ": its mesh moves with no animated node: not part of the mesh");
         continue;
       }
-      // The mesh's rest placement: its node's transforms from the root down.
-      glm::dmat4 placed(1.0);
-      for (int a = int(i); a >= 0; a = parent_[size_t(a)]) placed = to_matrix(node_trs(a)) * placed;
       const tinygltf::Mesh& m = m_.meshes[size_t(node.mesh)];
       for (size_t p = 0; p < m.primitives.size(); ++p)
         add_primitive(m.primitives[p], "mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(p), {},
-                      placed, mesh, joint_of_node_[size_t(k)]);
+                      rest_placement(int(i)), mesh, k);
     }
     if (mesh.positions.empty()) return;
     note("the meshes move rigidly with their nodes (no skin)");
@@ -886,13 +897,18 @@ class Importer {
     }
     int skin = -1;
     std::vector<int> nodes;
+    std::vector<std::pair<int, int32_t>> rigid;  // (node, joint): meshes without a skin at or below a joint node
     for (size_t i = 0; i < m_.nodes.size(); ++i) {
       const tinygltf::Node& node = m_.nodes[i];
       if (node.mesh < 0) continue;
       if (size_t(node.mesh) >= m_.meshes.size())
         fail(node_label(int(i)) + ": mesh " + std::to_string(node.mesh) + " does not exist");
       if (node.skin < 0) {
-        note(node_label(int(i)) + ": its mesh is not skinned: not part of the skinned mesh");
+        const int32_t k = nearest_joint(int(i));
+        if (k < 0)
+          note(node_label(int(i)) + ": its mesh is not skinned and moves with no joint: not part of the mesh");
+        else
+          rigid.push_back({int(i), k});
         continue;
       }
       if (size_t(node.skin) >= m_.skins.size())
@@ -905,7 +921,11 @@ class Importer {
       }
       nodes.push_back(int(i));
     }
-    if (skin < 0) return;
+    if (skin < 0) {
+      // Skins that no mesh uses: what meshes there are move rigidly with joints, as without a skin.
+      if (!rigid.empty()) load_rigid_meshes();
+      return;
+    }
 
     const size_t joints = skeleton_.joint_count();
     std::vector<glm::dmat4> world(joints);
@@ -943,6 +963,9 @@ class Importer {
       for (size_t j = 0; j < map.size(); ++j)
         if (!bound[size_t(map[j])]) bound[size_t(map[j])] = 1, ibm[size_t(map[j])] = m[j];
     }
+    // A joint that no skin binds but that carries a rigid mesh: its bind space is its rest pose.
+    for (const auto& [node, joint] : rigid)
+      if (!bound[size_t(joint)]) bound[size_t(joint)] = 1, ibm[size_t(joint)] = glm::inverse(world[size_t(joint)]);
     mesh.inverse_bind.resize(joints);
     for (size_t j = 0; j < joints; ++j)
       for (int c = 0; c < 16; ++c) mesh.inverse_bind[j][size_t(c)] = float(glm::value_ptr(ibm[j])[c]);
@@ -953,6 +976,18 @@ class Importer {
         add_primitive(m.primitives[p],
                       "mesh " + std::to_string(m_.nodes[size_t(node)].mesh) + " primitive " + std::to_string(p), remap,
                       b, mesh);
+    }
+    // A mesh without a skin on a joint node or below one moves rigidly with that joint: its vertices, placed
+    // relative to the joint at rest, are stored where the joint's inverse bind takes them back there.
+    for (const auto& [node, joint] : rigid) {
+      const glm::dmat4 w = glm::inverse(ibm[size_t(joint)]) * glm::inverse(world[size_t(joint)]) * rest_placement(node);
+      const tinygltf::Mesh& m = m_.meshes[size_t(m_.nodes[size_t(node)].mesh)];
+      for (size_t p = 0; p < m.primitives.size(); ++p)
+        add_primitive(m.primitives[p],
+                      "mesh " + std::to_string(m_.nodes[size_t(node)].mesh) + " primitive " + std::to_string(p), {},
+                      w, mesh, joint);
+      note(node_label(node) + ": its mesh is not skinned: it moves rigidly with joint '" +
+           skeleton_.names[size_t(joint)] + "' and is part of the mesh");
     }
     if (mesh.positions.empty()) {
       note("the skinned meshes have no triangles: no mesh");

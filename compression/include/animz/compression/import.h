@@ -29,7 +29,10 @@ struct ImportOptions {
 
 struct Import {
   std::vector<Clip> clips;            // a glTF file gives one clip per animation (none when it has none)
-  std::optional<SkinnedMesh> mesh;    // glTF only
+  // glTF only: the first skin's skinned meshes (every primitive, every JOINTS_n/WEIGHTS_n set), with every mesh
+  // without a skin on or below a joint node as rigidly bound to that joint; without a skin, the meshes of the
+  // animated nodes and their descendants, each bound to its nearest animated node.
+  std::optional<SkinnedMesh> mesh;
   std::optional<MorphMesh> morph_mesh;  // glTF only: the meshes with morph targets (none: nullopt)
   Skeleton mesh_skeleton;             // the skeleton mesh's joint indices refer to (also when there are no clips)
   std::vector<int> joint_nodes;       // glTF only: the node index of each joint of the clips' skeleton

@@ -32,7 +32,8 @@ struct SkinnedMesh {
   std::vector<Influence> influences;
   std::vector<uint32_t> influence_first;  // positions.size() + 1 entries, or none
   std::vector<uint32_t> indices;                // triangles
-  // Per skeleton joint, column-major 4x4: object space -> that joint's bind space. Identity for joints no skin uses.
+  // Per skeleton joint, column-major 4x4: object space -> that joint's bind space. Identity for joints no skin uses
+  // (the inverse of its rest pose for a joint that only carries meshes without a skin, which move rigidly with it).
   std::vector<std::array<float, 16>> inverse_bind;
 
   // Calls f(joint, weight) for every influence of vertex v (zero weights included): all of them, not only the 4
