@@ -1,5 +1,6 @@
 // The animz command-line tool, run as a subprocess: compress -> info -> verify -> decompress round trips on real
 // clips, exit codes and messages for wrong arguments and damaged files, and atomic output.
+#include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 #include <animz/runtime/checksum.h>
 #include <animz/runtime/detail/header_layout.h>
@@ -24,6 +25,8 @@
 #include <vector>
 
 #include "cli_run.h"
+#include "gltf_builder.h"
+#include "skinning.h"
 #include "test_data.h"
 
 using namespace animz::test;
@@ -643,6 +646,95 @@ TEST_CASE("--mesh: an sjson clip with no mesh of its own is compressed and verif
   CHECK(contains(r.err, "soldier1.gltf"));
   CHECK(contains(r.err, "has no joint of that name"));
   CHECK_FALSE(fs::exists(s / "x.animz"));
+}
+
+TEST_CASE("--mesh: a BVH compressed on a GLB character of the same skeleton holds the bound on its vertices") {
+  // The project's walk, and a character for it written here: a node per BVH joint (same names, hierarchy and
+  // rest pose), one skin over them, and per joint a quad of 4 vertices from the joint to 0.6 m beyond it
+  // (a limb, or a staff in the hand), the far two shared half and half with the parent.
+  Scratch s("bvh_mesh");
+  const animz::offline::Import bvh = animz::offline::import_file(kWalk);
+  REQUIRE(bvh.clips.size() == 1);
+  const animz::offline::Clip& clip = bvh.clips[0];
+  const animz::offline::Skeleton& sk = clip.skeleton;
+  const size_t n = sk.joint_count();
+  std::vector<animz::Mat4> world(n);
+  REQUIRE(animz::local_to_object(sk.rest, sk.parents, world) == animz::Status::Ok);
+  Skin skin;
+  skin.inverse_bind.resize(n);
+  std::vector<float> positions, weights, ibm;
+  std::vector<uint8_t> joints;
+  std::vector<uint16_t> indices;
+  std::string nodes;
+  for (size_t j = 0; j < n; ++j) {
+    const animz::Transform& r = sk.rest[j];
+    REQUIRE(r.rotation.w == 1.0f);  // BVH rests are offsets only: the inverse bind is a translation
+    const float* o = world[j].m + 12;
+    skin.inverse_bind[j] = {{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -o[0], -o[1], -o[2], 1}};
+    for (float x : skin.inverse_bind[j].m) ibm.push_back(x);
+    std::string children;
+    for (size_t c = 0; c < n; ++c)
+      if (sk.parents[c] == int32_t(j)) children += (children.empty() ? "" : ",") + std::to_string(c);
+    nodes += (j ? "," : "") + std::string("{\"name\":\"") + sk.names[j] + "\",\"translation\":[" +
+             std::to_string(r.translation.x) + "," + std::to_string(r.translation.y) + "," +
+             std::to_string(r.translation.z) + "]" + (children.empty() ? "" : ",\"children\":[" + children + "]") + "}";
+    const int32_t p = sk.parents[j] < 0 ? int32_t(j) : sk.parents[j];
+    const uint16_t first = uint16_t(positions.size() / 3);
+    for (int k = 0; k < 4; ++k) {
+      const animz::Vec3 v{o[0] + (k & 1 ? 0.05f : -0.05f), o[1] + (k & 2 ? 0.6f : 0.0f), o[2] + 0.02f * float(k)};
+      for (float c : {v.x, v.y, v.z}) positions.push_back(c);
+      skin.positions.push_back(v);
+      if (k & 2) {
+        for (uint8_t c : {uint8_t(j), uint8_t(p), uint8_t(0), uint8_t(0)}) joints.push_back(c);
+        for (float c : {0.5f, 0.5f, 0.0f, 0.0f}) weights.push_back(c);
+        skin.influences.push_back({{int32_t(j), 0.5}, {p, 0.5}});
+      } else {
+        for (uint8_t c : {uint8_t(j), uint8_t(0), uint8_t(0), uint8_t(0)}) joints.push_back(c);
+        for (float c : {1.0f, 0.0f, 0.0f, 0.0f}) weights.push_back(c);
+        skin.influences.push_back({{int32_t(j), 1.0}});
+      }
+    }
+    for (int k : {0, 1, 2, 1, 3, 2}) indices.push_back(uint16_t(first + k));
+  }
+  REQUIRE(n < 256);
+  Builder b;
+  const int a_pos = b.floats(positions, "VEC3", 3), a_j = b.ubytes(joints, "VEC4", 4);
+  const int a_w = b.floats(weights, "VEC4", 4), a_ibm = b.floats(ibm, "MAT4", 16), a_i = b.ushorts(indices);
+  std::string skin_joints;
+  for (size_t j = 0; j < n; ++j) skin_joints += (j ? "," : "") + std::to_string(j);
+  const std::string body = "\"scene\":0,\"scenes\":[{\"nodes\":[0," + std::to_string(n) + "]}],\"nodes\":[" + nodes +
+                           ",{\"name\":\"character\",\"mesh\":0,\"skin\":0}],\"skins\":[{\"joints\":[" + skin_joints +
+                           "],\"inverseBindMatrices\":" + std::to_string(a_ibm) +
+                           "}],\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":" + std::to_string(a_pos) +
+                           ",\"JOINTS_0\":" + std::to_string(a_j) + ",\"WEIGHTS_0\":" + std::to_string(a_w) +
+                           "},\"indices\":" + std::to_string(a_i) + "}]}]";
+  const std::string character = s / "character.glb";
+  std::ofstream(character, std::ios::binary) << glb(b.json(body, ""), b.bin);
+
+  Run r = run_animz(s, {"compress", kWalk, "--mesh", character, "-o", s / "walk.animz", "--json", s / "walk.json"});
+  REQUIRE(r.code == 0);
+  const nlohmann::json doc = nlohmann::json::parse(read_text(s / "walk.json"));
+  CHECK(doc["clips"][0]["metric"] == "mesh");
+  const double mesh_mm = doc["clips"][0]["mesh_max_mm"].get<double>();
+  CHECK(mesh_mm <= 0.1);
+  // The file says it was made with the mesh metric (record 5), with the figure.
+  r = run_animz(s, {"info", s / "walk.animz"});
+  CHECK(r.code == 0);
+  CHECK(contains(r.out, "metric           mesh: largest vertex displacement"));
+  r = run_animz(s, {"verify", kWalk, s / "walk.animz", "--mesh", character});
+  CHECK(r.code == 0);
+  CHECK(contains(r.out, "metric         mesh"));
+  // Skinned here, independently of the importer and the metric: within the bound, and the figure the CLI gave.
+  const std::vector<std::byte> bytes = animz::offline::read_file(s / "walk.animz");
+  const double truth = max_displacement(clip, skin, bytes);
+  CHECK(truth <= 1e-4 * 1.0001);
+  CHECK(truth * 1000.0 == doctest::Approx(mesh_mm).epsilon(0.01));
+  // Without the mesh (the joint metric's 3 cm shells), the vertices 0.6 m out move by more than the bound.
+  REQUIRE(run_animz(s, {"compress", kWalk, "-o", s / "plain.animz", "--quiet"}).code == 0);
+  const double plain = max_displacement(clip, skin, animz::offline::read_file(s / "plain.animz"));
+  CHECK(plain > 1e-4);
+  r = run_animz(s, {"verify", kWalk, s / "plain.animz", "--mesh", character});
+  CHECK(r.code == 3);
 }
 
 TEST_CASE("--additive-base: the knight's Attack over Idle's first frame; bad bases are one clear line") {

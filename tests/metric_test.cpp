@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "gltf_builder.h"
+#include "skinning.h"
 #include "test_data.h"
 
 using namespace animz;
@@ -338,53 +339,6 @@ TEST_CASE("mesh metric: joints that skin nothing (sockets, IK poles, controls) a
   CHECK(stats.joint_metric_error <= 1e-4);
 }
 
-namespace {
-
-// Largest displacement, over every frame and midpoint of the compressed clip, of vertices skinned here from
-// their own influence lists (skeleton joints, weights) and inverse binds, with the runtime's float matrices:
-// independent of SkinnedMesh and of the importer.
-struct Skin {
-  std::vector<Vec3> positions;
-  std::vector<std::vector<std::pair<int32_t, double>>> influences;
-  std::vector<Mat4> inverse_bind;  // per skeleton joint
-};
-
-double max_displacement(const Clip& clip, const Skin& skin, const std::vector<std::byte>& bytes) {
-  ClipView view;
-  REQUIRE(ClipView::open(bytes, view) == Status::Ok);
-  ClipSampler sampler;
-  REQUIRE(sampler.init(view, {}, clip.skeleton.rest) == Status::Ok);
-  const size_t n = clip.joint_count();
-  std::vector<Transform> raw(n), lossy(n);
-  std::vector<Mat4> a(n), b(n);
-  auto apply = [](const Mat4& m, const double* p, double* out) {
-    for (int r = 0; r < 4; ++r) out[r] = m.m[r] * p[0] + m.m[4 + r] * p[1] + m.m[8 + r] * p[2] + m.m[12 + r] * p[3];
-  };
-  double worst = 0.0;
-  for (uint32_t step = 0; step + 1 < 2 * clip.frame_count; ++step) {
-    const double t = step * 0.5 / clip.sample_rate;
-    sample_local(clip, t, Wrap::Clamp, raw.data());
-    REQUIRE(sampler.sample(t, Looping::Clamp, Rounding::None, lossy) == Status::Ok);
-    REQUIRE(local_to_object(raw, clip.skeleton.parents, a) == Status::Ok);
-    REQUIRE(local_to_object(lossy, clip.skeleton.parents, b) == Status::Ok);
-    for (size_t v = 0; v < skin.positions.size(); ++v) {
-      const double p[4] = {skin.positions[v].x, skin.positions[v].y, skin.positions[v].z, 1};
-      double d[3] = {0, 0, 0};
-      for (const auto& [j, w] : skin.influences[v]) {
-        double bind[4], x[4], y[4];
-        apply(skin.inverse_bind[size_t(j)], p, bind);
-        apply(a[size_t(j)], bind, x);
-        apply(b[size_t(j)], bind, y);
-        for (int r = 0; r < 3; ++r) d[r] += w * (x[r] - y[r]);
-      }
-      worst = std::max(worst, std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
-    }
-  }
-  return worst;
-}
-
-}  // namespace
-
 TEST_CASE("mesh metric: a glTF vertex with 8 influences (JOINTS_1/WEIGHTS_1) is bounded through all of them") {
   // Eight joints j1..j8 under a root, 0.1 m apart along x. Vertex 0, 5 m above them, is skinned to all eight
   // with weight 0.25 each (summing to 2: a glTF client normalises them to 0.125); j5..j8, which only
@@ -452,7 +406,7 @@ TEST_CASE("mesh metric: a glTF vertex with 8 influences (JOINTS_1/WEIGHTS_1) is 
   CHECK(on_j8);
 
   // Compressed with the mesh, the vertex moves at most the bound, skinned here with all 8 influences.
-  Skin skin;
+  test::Skin skin;
   skin.positions = {{0, 5, 0}, {0.1f, 0, 0.05f}, {0.1f, 0.05f, 0}};
   for (int k = 1; k <= 8; ++k) skin.influences.resize(1), skin.influences[0].push_back({joint[size_t(k)], 0.125});
   skin.influences.push_back({{joint[1], 1.0}});
@@ -465,7 +419,7 @@ TEST_CASE("mesh metric: a glTF vertex with 8 influences (JOINTS_1/WEIGHTS_1) is 
   settings.mesh = &mesh;
   CompressStats stats;
   const std::vector<std::byte> bytes = compress(clip, settings, &stats);
-  const double all = max_displacement(clip, skin, bytes);
+  const double all = test::max_displacement(clip, skin, bytes);
   CHECK(all <= 1e-4 * 1.0001);
   CHECK(all == doctest::Approx(stats.mesh_max_error).epsilon(0.01));
   // The same mesh with set 0 alone (what reading only JOINTS_0/WEIGHTS_0 gives): j5..j8 then skin nothing and
@@ -474,7 +428,7 @@ TEST_CASE("mesh metric: a glTF vertex with 8 influences (JOINTS_1/WEIGHTS_1) is 
   four.influences.clear();
   four.influence_first.clear();
   settings.mesh = &four;
-  const double four_only = max_displacement(clip, skin, compress(clip, settings));
+  const double four_only = test::max_displacement(clip, skin, compress(clip, settings));
   CHECK(four_only > 1e-4 * 2);
 }
 
@@ -528,7 +482,7 @@ TEST_CASE("mesh metric: meshes without a skin on or below a joint node of a skin
 
   // Where the vertices are at rest (world = object space here), worked out by hand: the guard at the hand
   // (0.5, 1, 0), the blade at hand + (0, 1, 0) + rotate_z90(p).
-  Skin skin;
+  test::Skin skin;
   skin.positions = {{0, 1, 0},      {0.2f, 1, 0},     {0, 1.3f, 0},     {0.6f, 1, 0},    {0.5f, 1.1f, 0},
                     {0.5f, 1, 0.1f}, {0.5f, 2.5f, 0}, {0.3f, 2.0f, 0}, {0.5f, 2.5f, 0.1f}};
   for (size_t v = 0; v < 9; ++v) skin.influences.push_back({{v < 3 ? arm : hand, 1.0}});
@@ -551,14 +505,14 @@ TEST_CASE("mesh metric: meshes without a skin on or below a joint node of a skin
   settings.threads = 1;
   settings.mesh = &mesh;
   CompressStats stats;
-  const double with = max_displacement(clip, skin, compress(clip, settings, &stats));
+  const double with = test::max_displacement(clip, skin, compress(clip, settings, &stats));
   CHECK(with <= 1e-4 * 1.0001);
   CHECK(with == doctest::Approx(stats.mesh_max_error).epsilon(0.01));
   SkinnedMesh body_only = mesh;
   body_only.positions.resize(3), body_only.joints.resize(3), body_only.weights.resize(3), body_only.normals.clear();
   body_only.indices.resize(3);
   settings.mesh = &body_only;
-  const double without = max_displacement(clip, skin, compress(clip, settings));
+  const double without = test::max_displacement(clip, skin, compress(clip, settings));
   CHECK(without > 1e-4 * 2);
 }
 
