@@ -6,6 +6,7 @@
 //   forward        one pass sampling every frame time in order with ClipSampler::sample (playback), every block
 //                  decode included, divided by the number of poses. Also a pass at 60 Hz display times.
 //   seek           ClipSampler::seek at random times (fixed seed): random access, ns per pose.
+//   header         the block header parse a seek at those times pays (inspect::block_rates), ns per seek.
 //   random sample  ClipSampler::sample at the same random times (whole-block decodes), for comparison.
 //   joint          one joint per call: ClipSampler::sample_joint forward, ClipSampler::seek_joint at random times.
 //   kept           forward and seek again with DecoderOptions::keep_headers (every block's header kept).
@@ -17,13 +18,14 @@
 // Nothing here asserts a time: it is not part of ctest. docs/performance.md has the results and how to read them.
 //
 // Usage: animz_bench_runtime [clip files...] [--filter TEXT] [--budget-ms N] [--repeat N] [--seeks N]
-//                            [--only decode,forward,forward60,seek,random,joint,kept] [--gltf-rate HZ] [--shared DIR]
+//                            [--only decode,forward,forward60,seek,header,random,joint,kept] [--gltf-rate HZ] [--shared DIR]
 
 #include "bench_common.h"
 
 #include <animz/compression/compress.h>
 #include <animz/runtime/checksum.h>
 #include <animz/runtime/clip_sampler.h>
+#include <animz/runtime/inspect.h>
 
 #include <cinttypes>
 #include <cstring>
@@ -76,6 +78,7 @@ enum Figure : int {
   kJointRandom,   // per joint
   kForwardKept,   // per pose, keep_headers
   kSeekKept,      // per pose, keep_headers
+  kHeader,        // per block header parsed at the seek times (inspect::block_rates)
   kFigureCount
 };
 
@@ -247,6 +250,25 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
     };
     r.set(kSeek, measure_passes(piece, nothing, seek_pieces, budget_ns));
   }
+  // What a seek spends on the block header: Decoder's parse of the block at each seek time (the rates copied out
+  // after it are a few stores), with its cache of the last block parsed, as seek() has.
+  if (want("header") && view.animated_count() > 0) {
+    Decoder hdr;
+    check(hdr.init(view), label, "decoder init (header)");
+    std::vector<uint8_t> rates(view.animated_count());
+    std::vector<uint32_t> blocks(seek_count);
+    for (uint32_t i = 0; i < seek_count; ++i)
+      blocks[i] = view.block_of(locate(frames, float(rate), times[i], Looping::Clamp).frame_a);
+    auto piece = [&](uint32_t c) {
+      uint32_t first, end;
+      seek_range(c, first, end);
+      for (uint32_t i = first; i < end; ++i)
+        check(inspect::block_rates(hdr, blocks[i], view.block_bytes(blocks[i]), rates), label, "block_rates");
+      g_sink = g_sink + rates[0];
+      return end - first;
+    };
+    r.set(kHeader, measure_passes(piece, nothing, seek_pieces, budget_ns));
+  }
   if (want("random")) {
     auto piece = [&](uint32_t c) {
       uint32_t first, end;
@@ -371,6 +393,7 @@ void print_clip(const Prepared& pc, const ClipResult& r) {
   row("forward sample(), every frame: ns/pose", kForward, acl.forward_ns);
   row("forward sample() at 60 Hz: ns/pose", kForward60, NAN);
   row("random seek(): ns/pose", kSeek, acl.random_ns);
+  row("block header parse at the seek times: ns/seek", kHeader, NAN);
   row("random sample() (whole blocks): ns/pose", kRandomSample, NAN);
   row("sample_joint() forward: ns/joint", kJointForward, NAN);
   row("seek_joint() random: ns/joint", kJointRandom, NAN);
@@ -389,9 +412,9 @@ void print_clip(const Prepared& pc, const ClipResult& r) {
                             : speedup >= 3.0        ? "met (" + ratio(speedup) + ")"
                                                     : "MISSED (" + ratio(speedup) + ")";
     const std::string seek = !std::isfinite(seek_ratio) ? "-"
-                             : seek_ratio <= 2.0        ? "met (" + ratio(seek_ratio) + ")"
+                             : seek_ratio <= 1.5        ? "met (" + ratio(seek_ratio) + ")"
                                                         : "MISSED (" + ratio(seek_ratio) + ")";
-    std::printf("\nTargets: forward >= 3x faster than ACL: %s; random seek <= 2x forward: %s.\n", fwd.c_str(),
+    std::printf("\nTargets: forward >= 3x faster than ACL: %s; random seek <= 1.5x forward (issue 11): %s.\n", fwd.c_str(),
                 seek.c_str());
   }
   std::fflush(stdout);
@@ -402,9 +425,9 @@ void print_summary(const std::vector<Prepared>& clips, const std::vector<ClipRes
               "reference CSV; x = ACL / animz.\n\n");
   std::printf("| clip | joints | frames | block scalar | block sse2 | block avx2 | MB/s (best isa) | forward | "
               "fwd p10 | ACL fwd | x | seek | seek p10 | ACL rnd | x | seek / fwd | fwd 60 Hz | joint fwd | joint rnd | "
-              "kept: fwd | kept: seek | kept: seek / fwd | kept: bytes / file |\n");
+              "kept: fwd | kept: seek | kept: seek / fwd | kept: bytes / file | header |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
-              "---:|---:|\n");
+              "---:|---:|---:|\n");
   for (size_t i = 0; i < clips.size(); ++i) {
     const Prepared& pc = clips[i];
     const ClipResult& r = results[i];
@@ -412,7 +435,7 @@ void print_summary(const std::vector<Prepared>& clips, const std::vector<ClipRes
     double best = NAN;
     for (int k = 0; k < 3; ++k)
       if (std::isfinite(r.ns[kBlockScalar + k]) && !(r.ns[kBlockScalar + k] >= best)) best = r.ns[kBlockScalar + k];
-    std::printf("| %s | %u | %u | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
+    std::printf("| %s | %u | %u | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n",
                 pc.source->label.c_str(), pc.view.joint_count(), pc.view.frame_count(),
                 fmt(r.ns[kBlockScalar], 0).c_str(), fmt(r.ns[kBlockSse2], 0).c_str(), fmt(r.ns[kBlockAvx2], 0).c_str(),
                 fmt(mbps(pc, best), 0).c_str(), fmt(r.ns[kForward]).c_str(), fmt(r.p10[kForward]).c_str(),
@@ -422,7 +445,7 @@ void print_summary(const std::vector<Prepared>& clips, const std::vector<ClipRes
                 fmt(r.ns[kForward60]).c_str(), fmt(r.ns[kJointForward]).c_str(), fmt(r.ns[kJointRandom]).c_str(),
                 fmt(r.ns[kForwardKept]).c_str(), fmt(r.ns[kSeekKept]).c_str(),
                 ratio(r.ns[kSeekKept] / r.ns[kForwardKept]).c_str(),
-                fmt(double(pc.kept_bytes) / double(pc.file.size()), 2).c_str());
+                fmt(double(pc.kept_bytes) / double(pc.file.size()), 2).c_str(), fmt(r.ns[kHeader]).c_str());
   }
 }
 
@@ -437,7 +460,7 @@ int main(int argc, char** argv) {
   args.add_to(p, true);
   p.number("--seeks", "N", "a whole number", "random times per pass (default 2048)", &seeks, animz::cli::Positive);
   p.number("--repeat", "N", "a whole number", "runs of every figure (default 1)", &repeat, animz::cli::Positive);
-  p.text("--only", "LIST", "decode,forward,forward60,seek,random,joint,kept: only these figures", &g_only);
+  p.text("--only", "LIST", "decode,forward,forward60,seek,header,random,joint,kept: only these figures", &g_only);
   std::string write = "all";
   p.text("--write", "all|stored", "which sub-tracks a pose writes (PoseWrite; default all)", &write);
   uint32_t keep_frames = 0;

@@ -74,3 +74,24 @@ TEST_CASE("version 1 golden clips decode to the poses version 1 decoded") {
 TEST_CASE("version 2 golden clips decode to the poses version 2 decoded") {
   CHECK(check_version(std::string(ANIMZ_SOURCE_DIR) + "/tests/data/v2", 2) == 11);
 }
+
+// Found by fuzzing (tests/regressions/ubsan-sampler-null-memcpy-scalar-tracks-only.animz): ClipSampler copied an
+// empty base pose with memcpy's null pointers. The sanitizer build's regression_test catches the UB; this checks
+// that such a clip plays as a pose of no joints on every instruction set.
+TEST_CASE("a clip of scalar tracks only plays through ClipSampler as a pose of no joints") {
+  const std::vector<std::byte> bytes = read_bytes(std::string(ANIMZ_SOURCE_DIR) + "/tests/data/v2/scalars_only_24f.animz");
+  animz::ClipView v;
+  REQUIRE(animz::ClipView::open(bytes, v) == animz::Status::Ok);
+  REQUIRE(v.joint_count() == 0);
+  for (animz::Isa isa : isas()) {
+    animz::ClipSampler s;
+    REQUIRE(s.init(v, {true, isa}) == animz::Status::Ok);
+    std::vector<animz::Transform> none;
+    for (double t : {0.0, 0.4, 10.0}) {
+      CHECK(s.sample(t, animz::Looping::Wrap, animz::Rounding::None, none) == animz::Status::Ok);
+      CHECK(s.seek(t, animz::Looping::Clamp, animz::Rounding::None, none) == animz::Status::Ok);
+    }
+    std::vector<animz::Transform> one(1);
+    CHECK(s.sample(0.0, animz::Looping::Wrap, animz::Rounding::None, one) == animz::Status::BadArgument);
+  }
+}

@@ -139,9 +139,9 @@ inline const char* play(const ClipView& view, bool verify, std::span<const std::
           continue;
         }
         ++out.samples_ok;
-        if (std::memcmp(pose.data(), sought.data(), pose.size() * sizeof(Transform)) != 0)
+        if (!pose.empty() && std::memcmp(pose.data(), sought.data(), pose.size() * sizeof(Transform)) != 0)
           return "sample and seek give different poses";
-        if (r != Rounding::None) continue;
+        if (r != Rounding::None || joints == 0) continue;  // a clip of scalar tracks only has no joint to sample
         uint64_t tb;
         std::memcpy(&tb, &t, 8);
         const uint32_t j = uint32_t(tb % joints);

@@ -101,7 +101,7 @@ inline const char* play_one(streaming::StreamClip& clip, const streaming::Player
     if (s == streaming::Status::Ok) {
       ++out.poses_ok;
       if (r != Status::Ok) return "a streamed pose is Ok where ClipSampler fails";
-      if (std::memcmp(pose.data(), want.data(), pose.size() * sizeof(Transform)) != 0)
+      if (!pose.empty() && std::memcmp(pose.data(), want.data(), pose.size() * sizeof(Transform)) != 0)
         return "a streamed pose differs from ClipSampler's";
     } else {
       ++out.poses_failed;
