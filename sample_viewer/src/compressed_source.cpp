@@ -160,7 +160,8 @@ int find_matching_clip(const std::vector<std::byte>& bytes, const std::vector<Cl
       double worst = 0.0;
       for (uint32_t f : {0u, clip.frame_count / 2, clip.frame_count - 1}) {
         source->sample(double(f) / clip.sample_rate, pose.data());
-        pose_error(clip.skeleton, clip.joint_error, &clip.at(f, 0), pose.data(), errors.data());
+        pose_error(clip.skeleton, clip.joint_error, clip.samples.data() + size_t(f) * clip.joint_count(), pose.data(),
+                   errors.data());
         for (double e : errors) worst = std::max(worst, e);
       }
       if (best < 0 || worst < best_error) best = int(c), best_error = worst;

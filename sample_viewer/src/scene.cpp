@@ -171,7 +171,8 @@ std::vector<glm::vec3> clip_points(const Clip& clip, const SkinnedMesh& mesh, ui
   std::vector<glm::vec3> skinned;
   for (uint32_t k = 0; k < count; ++k) {
     const uint32_t frame = count == 1 ? 0 : uint32_t(std::lround(double(k) * (clip.frame_count - 1) / (count - 1)));
-    skinning_palette(clip.skeleton, mesh, &clip.at(frame, 0), object, palette);
+    // Not &clip.at(frame, 0): a clip with no joint has no sample to refer to.
+    skinning_palette(clip.skeleton, mesh, clip.samples.data() + size_t(frame) * clip.joint_count(), object, palette);
     skin_positions(mesh, palette, skinned);
     for (size_t v = 0; v < skinned.size(); v += stride) points.push_back(skinned[v]);
     // Joints only without a mesh: rig controls (IK targets, poles) can sit far outside the body.
