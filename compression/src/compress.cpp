@@ -396,6 +396,7 @@ class Compressor {
       std::vector<Transform> lossy(n), raw(n);
       const std::span<const Transform> base = settings_.additive_base;
       std::vector<DTransform> ro(n), lo(n);
+      std::vector<double> skin;  // mesh_error_object's scratch
       Worst& w = block_worst[b];
       const uint32_t begin = 2 * b * plan_.block_frames, end = std::min(steps, 2 * (b + 1) * plan_.block_frames);
       for (uint32_t step = begin; step < end; ++step) {
@@ -421,7 +422,7 @@ class Compressor {
         }
         if (settings_.mesh) {
           uint32_t v = 0;
-          const double e = mesh_error(*settings_.mesh, clip_.skeleton, raw.data(), lossy.data(), &v);
+          const double e = mesh_error_object(*settings_.mesh, ro.data(), lo.data(), n, &v, skin);
           if (e > w.mesh) w.mesh = e, w.vertex = v;
         }
       }

@@ -87,9 +87,20 @@ double mesh_error(const SkinnedMesh& mesh, const Skeleton& skeleton, const Trans
   std::vector<DTransform> a(n), b(n);
   codec::compose_all(skeleton.parents, [&](uint32_t k) { return qmath::widen(raw_local[k]); }, a.data(), true);
   codec::compose_all(skeleton.parents, [&](uint32_t k) { return qmath::widen(lossy_local[k]); }, b.data(), true);
-  // Skinning matrix per joint: object transform (as a 3x4 matrix) times inverse bind.
-  auto skin = [&](const std::vector<DTransform>& obj, std::vector<double>& m) {
-    m.assign(size_t(n) * 12, 0.0);
+  std::vector<double> scratch;
+  return codec::mesh_error_object(mesh, a.data(), b.data(), n, worst_vertex, scratch);
+}
+
+namespace codec {
+
+double mesh_error_object(const SkinnedMesh& mesh, const DTransform* raw_object, const DTransform* lossy_object,
+                         uint32_t n, uint32_t* worst_vertex, std::vector<double>& scratch) {
+  // Skinning matrix per joint: object transform (as a 3x4 matrix) times inverse bind; raw's in the first half of
+  // scratch, lossy's in the second, then their difference (all a vertex's displacement needs) over raw's.
+  scratch.resize(size_t(n) * 24);
+  double* const ma = scratch.data();
+  double* const mb = ma + size_t(n) * 12;
+  auto skin = [&](const DTransform* obj, double* m) {
     for (uint32_t j = 0; j < n; ++j) {
       const codec::Placement x = codec::placement(obj[j]);
       double w[12];  // columns of the joint's object matrix (rotation times scale), then its translation
@@ -107,29 +118,32 @@ double mesh_error(const SkinnedMesh& mesh, const Skeleton& skeleton, const Trans
         }
     }
   };
-  std::vector<double> ma, mb;
-  skin(a, ma);
-  skin(b, mb);
-  double worst = 0.0;
+  skin(raw_object, ma);
+  skin(lossy_object, mb);
+  for (size_t i = 0; i < size_t(n) * 12; ++i) ma[i] -= mb[i];
+  double worst = 0.0, worst_sq = 0.0;
   for (size_t v = 0; v < mesh.positions.size(); ++v) {
     const Vec3& p = mesh.positions[v];
     double d[3] = {0, 0, 0};
     mesh.for_each_influence(v, [&](uint16_t joint, float weight) {
       const double wt = weight;
       if (wt == 0.0 || joint >= n) return;
-      const double* A = &ma[size_t(joint) * 12];
-      const double* B = &mb[size_t(joint) * 12];
-      for (int r = 0; r < 3; ++r)
-        d[r] += wt * ((A[r] - B[r]) * p.x + (A[3 + r] - B[3 + r]) * p.y + (A[6 + r] - B[6 + r]) * p.z +
-                      (A[9 + r] - B[9 + r]));
+      const double* D = &ma[size_t(joint) * 12];
+      for (int r = 0; r < 3; ++r) d[r] += wt * (D[r] * p.x + D[3 + r] * p.y + D[6 + r] * p.z + D[9 + r]);
     });
-    const double e = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    // sqrt is monotonic: a square no larger than the worst's cannot have a larger root, so only a larger one
+    // takes the root (the same vertex and figure as comparing roots throughout).
+    const double sq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if (!(sq > worst_sq)) continue;
+    const double e = std::sqrt(sq);
     if (e > worst) {
-      worst = e;
+      worst = e, worst_sq = sq;
       if (worst_vertex) *worst_vertex = uint32_t(v);
     }
   }
   return worst;
 }
+
+}  // namespace codec
 
 }  // namespace animz::offline

@@ -94,6 +94,11 @@ void compose_all(const std::vector<int32_t>& parents, const Local& local, DTrans
   }
 }
 
+// mesh_error (error.h) from object poses already composed (the verification has them): the largest skinned
+// vertex displacement, worst_vertex its index. scratch is reused across calls (skinning matrices).
+double mesh_error_object(const SkinnedMesh& mesh, const DTransform* raw_object, const DTransform* lossy_object,
+                         uint32_t n, uint32_t* worst_vertex, std::vector<double>& scratch);
+
 // The hierarchy in depth-first order, so every joint's subtree is one contiguous run (parents first). Memory
 // O(joints) whatever the shape; a list per joint of its subtree would be O(joints x depth).
 struct Hierarchy {
