@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -237,6 +238,62 @@ std::vector<Result> run(const Options& o, Plan& plan, TaskPool& pool, Progress& 
   CompressSettings settings = o.settings;
   settings.pool = &pool;
   std::mutex print;
+  // The clips of one file share its mesh and, given the same skeleton and joint settings, its metric: fitted and
+  // built once per file, not per clip (building the mesh metric sorts every vertex's points; issue 10's time).
+  struct SharedMetric {
+    Skeleton skeleton;
+    std::vector<JointError> joint_error;
+    std::optional<SkinnedMesh> mesh;
+    MetricKind kind = MetricKind::Joint;
+    std::optional<Metric> metric;  // for clips with joints
+  };
+  std::vector<std::shared_ptr<const SharedMetric>> shared(plan.files.size());
+  std::mutex shared_lock;
+  auto shared_metric = [&](const Clip& clip, size_t file) {
+    auto same = [&](const SharedMetric& m) {
+      const Skeleton& a = m.skeleton;
+      const Skeleton& b = clip.skeleton;
+      if (a.names != b.names || a.parents != b.parents || a.rest.size() != b.rest.size() ||
+          m.joint_error.size() != clip.joint_error.size())
+        return false;
+      for (size_t j = 0; j < a.rest.size(); ++j) {
+        const Transform &x = a.rest[j], &y = b.rest[j];
+        const float u[10] = {x.rotation.x, x.rotation.y, x.rotation.z, x.rotation.w, x.translation.x,
+                             x.translation.y, x.translation.z, x.scale.x, x.scale.y, x.scale.z};
+        const float v[10] = {y.rotation.x, y.rotation.y, y.rotation.z, y.rotation.w, y.translation.x,
+                             y.translation.y, y.translation.z, y.scale.x, y.scale.y, y.scale.z};
+        if (!std::equal(u, u + 10, v)) return false;
+      }
+      for (size_t j = 0; j < clip.joint_error.size(); ++j)
+        if (m.joint_error[j].shell_distance != clip.joint_error[j].shell_distance ||
+            m.joint_error[j].threshold != clip.joint_error[j].threshold)
+          return false;
+      return true;
+    };
+    {
+      std::lock_guard lock(shared_lock);
+      if (shared[file] && same(*shared[file])) return shared[file];
+    }
+    auto m = std::make_shared<SharedMetric>();
+    m->skeleton = clip.skeleton;
+    m->joint_error = clip.joint_error;
+    m->mesh = o.error.mesh_for(clip, plan.imports[file], plan.files[file]);
+    m->kind = o.error.kind(m->mesh.has_value(), plan.files[file]);
+    // Built only where compress would build it (a clip with joints and valid settings); compress reports errors.
+    if (clip.joint_count() > 0 && clip.joint_error.size() == clip.joint_count() && clip.skeleton.rest.size() == clip.joint_count() &&
+        clip.skeleton.parents.size() == clip.joint_count()) {
+      try {
+        validate(clip.skeleton, clip.name.empty() ? "clip" : clip.name);  // parents in range before composing
+        m->metric.emplace(clip.skeleton, clip.joint_error, m->kind, m->mesh ? &*m->mesh : nullptr,
+                          clip.name.empty() ? "mesh" : clip.name + ": mesh");
+      } catch (const Error&) {
+        m->metric.reset();  // compress builds it and throws the same error in its own order
+      }
+    }
+    std::lock_guard lock(shared_lock);
+    shared[file] = m;
+    return std::shared_ptr<const SharedMetric>(m);
+  };
   pool.parallel_for(uint32_t(order.size()), [&](uint32_t i) {
     const Job& job = plan.jobs[order[i]];
     Result& r = results[order[i]];
@@ -249,10 +306,12 @@ std::vector<Result> run(const Options& o, Plan& plan, TaskPool& pool, Progress& 
           if (glob.empty() || clip_selected(t.name, {glob})) t.precision = precision;
       // The skinned mesh (--mesh FILE's, else the source's own) is what the error metric bounds (issue 10).
       CompressSettings clip_settings = settings;
-      const std::optional<SkinnedMesh> mesh = o.error.mesh_for(clip, plan.imports[job.file], plan.files[job.file]);
+      const std::shared_ptr<const SharedMetric> sm = shared_metric(clip, job.file);
+      const std::optional<SkinnedMesh>& mesh = sm->mesh;
       clip_settings.mesh = mesh ? &*mesh : nullptr;
-      clip_settings.metric = o.error.kind(mesh.has_value(), plan.files[job.file]);
-      if (!base.pose.empty()) {
+      clip_settings.metric = sm->kind;
+      clip_settings.prebuilt_metric = sm->metric ? &*sm->metric : nullptr;
+      if (!base.pose.empty()) {  // make_additive keeps the skeleton, so the metric above is the additive clip's
         check_same_skeleton(clip.skeleton, base.skeleton, base.spec);
         clip = make_additive(clip, base.pose, base.spec);
         clip_settings.additive_base = base.pose;

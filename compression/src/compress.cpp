@@ -75,6 +75,19 @@ void check_additive_base(const Clip& clip, std::span<const Transform> base) {
   validate(pose, what + ": additive base");
 }
 
+// A prebuilt metric must be the one compress would build: the clip's joint count, kind and thresholds.
+void check_prebuilt(const Clip& clip, const CompressSettings& settings, const Metric& metric) {
+  const MetricKind kind = settings.metric != MetricKind::Auto ? settings.metric
+                          : settings.mesh                      ? MetricKind::Mesh
+                                                               : MetricKind::Joint;
+  bool same = metric.joint_count() == clip.joint_count() && metric.kind() == kind &&
+              (kind != MetricKind::Mesh || settings.mesh);
+  for (uint32_t j = 0; same && j < clip.joint_count(); ++j) same = metric.threshold(j) == clip.joint_error[j].threshold;
+  if (!same)
+    throw Error((clip.name.empty() ? std::string("clip") : clip.name) +
+                ": the prebuilt metric is not this clip's (joints, kind or thresholds differ)");
+}
+
 class Compressor {
  public:
   // joint_metric: ACL's joint metric, for the report, when the bound is held on another (else null).
@@ -517,8 +530,12 @@ std::vector<std::byte> compress(const Clip& clip, const CompressSettings& settin
   }
   if (settings.mesh) validate(*settings.mesh, clip.skeleton, clip.name.empty() ? "mesh" : clip.name + ": mesh");
   if (!settings.additive_base.empty()) check_additive_base(clip, settings.additive_base);
-  const Metric metric(clip.skeleton, clip.joint_error, settings.metric, settings.mesh,
-                      clip.name.empty() ? "mesh" : clip.name + ": mesh");
+  std::optional<Metric> own_metric;
+  if (!settings.prebuilt_metric)
+    own_metric.emplace(clip.skeleton, clip.joint_error, settings.metric, settings.mesh,
+                       clip.name.empty() ? "mesh" : clip.name + ": mesh");
+  const Metric& metric = settings.prebuilt_metric ? *settings.prebuilt_metric : *own_metric;
+  if (settings.prebuilt_metric) check_prebuilt(clip, settings, metric);
   std::optional<Metric> joint_metric;
   if (metric.kind() != MetricKind::Joint) joint_metric.emplace(clip.skeleton, clip.joint_error, MetricKind::Joint);
   // Every candidate block length is drafted (searched, not verified) over one classification; the smallest

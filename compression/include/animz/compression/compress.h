@@ -44,6 +44,10 @@ struct CompressSettings {
   // A skinned mesh of the clip's skeleton (joint indices and inverse_bind per clip joint), not owned; it must
   // outlive the call. The metric then bounds the displacement of its vertices.
   const SkinnedMesh* mesh = nullptr;
+  // The metric already built for this clip, Metric(clip.skeleton, clip.joint_error, metric, mesh), so that a batch
+  // of clips of one skeleton and mesh builds it once (sorting the mesh's points is most of the cost). Not owned;
+  // must outlive the call. Null: compress builds it. Its kind and thresholds are checked against the clip's.
+  const Metric* prebuilt_metric = nullptr;
   // An additive clip (Clip::additive, e.g. from make_additive) is measured over this base pose, one local
   // transform per joint (the clip's skeleton), applied as AdditiveJob applies it at weight 1: the error bound
   // then holds for the base with the additive applied, in object space (and on the mesh). Empty: an additive
