@@ -339,6 +339,37 @@ TEST_CASE("mesh metric: joints that skin nothing (sockets, IK poles, controls) a
   CHECK(stats.joint_metric_error <= 1e-4);
 }
 
+TEST_CASE("prebuilt metric: the same bytes and figures as compress's own, and one that is not the clip's is refused") {
+  const ControlRig rig = control_rig();
+  const Clip& clip = rig.clip;
+  CompressSettings settings;
+  settings.mesh = &rig.mesh;
+  settings.threads = 1;
+  CompressStats own_stats, shared_stats;
+  const std::vector<std::byte> own = compress(clip, settings, &own_stats);
+  const Metric metric(clip.skeleton, clip.joint_error, MetricKind::Auto, &rig.mesh);
+  settings.prebuilt_metric = &metric;
+  CHECK(compress(clip, settings, &shared_stats) == own);
+  CHECK(shared_stats.mesh_max_error == own_stats.mesh_max_error);
+  CHECK(shared_stats.mesh_worst_vertex == own_stats.mesh_worst_vertex);
+  CHECK(shared_stats.max_error == own_stats.max_error);
+  // Another kind, other thresholds, another skeleton: each is named as the wrong metric, not used.
+  const Metric vertex(clip.skeleton, clip.joint_error, MetricKind::Vertex);
+  settings.prebuilt_metric = &vertex;
+  CHECK_THROWS_WITH_AS(compress(clip, settings), doctest::Contains("prebuilt metric"), Error);
+  std::vector<JointError> tight = clip.joint_error;
+  tight[1].threshold *= 0.5f;
+  const Metric other(clip.skeleton, tight, MetricKind::Mesh, &rig.mesh);
+  settings.prebuilt_metric = &other;
+  CHECK_THROWS_WITH_AS(compress(clip, settings), doctest::Contains("prebuilt metric"), Error);
+  Skeleton one;
+  one.names = {"root"}, one.parents = {-1}, one.rest = {Transform{}};
+  const Metric small(one, {JointError{}}, MetricKind::Joint);
+  settings.mesh = nullptr;
+  settings.prebuilt_metric = &small;
+  CHECK_THROWS_WITH_AS(compress(clip, settings), doctest::Contains("prebuilt metric"), Error);
+}
+
 TEST_CASE("mesh metric: a glTF vertex with 8 influences (JOINTS_1/WEIGHTS_1) is bounded through all of them") {
   // Eight joints j1..j8 under a root, 0.1 m apart along x. Vertex 0, 5 m above them, is skinned to all eight
   // with weight 0.25 each (summing to 2: a glTF client normalises them to 0.125); j5..j8, which only
