@@ -84,6 +84,21 @@ TEST_CASE("options in both spellings, operands, lists and flags") {
   CHECK(o.names == std::vector<std::string>{"hand_r", "weapon", "camera"});
 }
 
+TEST_CASE("an option's value is one word: the operands after it stay operands") {
+  // "animz compress -j 1 a.bvh" read a.bvh as a second value of -j (CLI11 lets a vector option take more words).
+  Options o;
+  Parser p = make(o);
+  const Run r = run(p, {"-j", "1", "a.bvh", "--threshold", "0.5", "b.gltf", "--high-accuracy", "hand_r", "c.bvh",
+                        "--high-accuracy", "weapon", "-o", "out", "d.bvh"});
+  INFO(r.err);
+  REQUIRE_FALSE(r.code);
+  CHECK(o.files == std::vector<std::string>{"a.bvh", "b.gltf", "c.bvh", "d.bvh"});
+  CHECK(o.jobs == 1);
+  CHECK(o.threshold == 0.5f);
+  CHECK(o.names == std::vector<std::string>{"hand_r", "weapon"});
+  CHECK(o.out == "out");
+}
+
 TEST_CASE("usage errors name the command and the option, and exit 2") {
   auto error_of = [](std::vector<std::string> args) {
     Options o;

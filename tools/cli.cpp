@@ -119,6 +119,8 @@ void Parser::parse_or_throw(std::span<const std::string> args) {
     if (o.takes_value)
       declared[i] = app.add_option(o.name, values[i])
                         ->expected(1)
+                        // a vector target lets CLI11 take the words after the value too: "-j 1 a.bvh" gave -j both
+                        ->allow_extra_args(false)
                         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
                         ->type_name(o.meta);
     else
