@@ -1,6 +1,6 @@
 // One fuzz input through the whole runtime: ClipView::open, every accessor, every block through every decoder
 // path (each instruction set, checksums on and off, whole blocks and single frames), then ClipSampler playback
-// and seeks. Shared by the libFuzzer target (fuzz_clip_view.cpp) and the regression test (regression_test.cpp).
+// and seeks, and the clip's scalar tracks (ScalarTracks, fuzz_scalars.h) at the same times. Shared by the libFuzzer target (fuzz_clip_view.cpp) and the regression test (regression_test.cpp).
 //
 // Besides "no crash, no sanitizer report", it checks what the runtime promises for any input: the decoders of
 // every instruction set agree bit for bit and report the same status, decode_frames agrees with decode_block,
@@ -24,6 +24,7 @@
 #include <span>
 #include <vector>
 
+#include "fuzz_scalars.h"
 #include "reseal.h"
 
 namespace animz::fuzz {
@@ -32,6 +33,7 @@ struct Outcome {
   Status open = Status::Ok;
   uint32_t blocks_ok = 0, blocks_failed = 0;    // with block checksums off
   uint32_t samples_ok = 0, samples_failed = 0;  // ClipSampler::sample calls
+  uint32_t scalars_ok = 0, scalars_failed = 0;  // ScalarTracks::sample calls (time, looping, rounding)
   const char* violation = nullptr;              // a broken promise, or nullptr
 };
 
@@ -122,12 +124,7 @@ inline const char* play(const ClipView& view, bool verify, std::span<const std::
   if (init != Status::Ok)
     return init == Status::BadArgument && view.size() < view.file_size() ? nullptr : "ClipSampler::init failed";
   std::vector<Transform> pose(joints), sought(joints);
-  const double d = view.duration(), step = 1.0 / double(view.sample_rate()), edge = view.block_frames();
-  double times[] = {0.0, 0.5 * step, 0.3 * step, (edge - 0.5) * step, (edge + 0.5) * step, d * 0.5, d - 0.5 * step, d,
-                    d + 0.5 * step, d + 1.0, -1.0, -0.25 * step, 1e300, -1e300,
-                    std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(), 0.0};
-  if (bytes.size() >= 8) std::memcpy(&times[std::size(times) - 1], bytes.data() + bytes.size() - 8, 8);  // any double
-  for (double t : times)
+  for (double t : awkward_times(view, bytes))
     for (Looping l : {Looping::Clamp, Looping::Wrap})
       for (Rounding r : {Rounding::None, Rounding::Floor, Rounding::Ceil, Rounding::Nearest}) {
         const Status a = sampler.sample(t, l, r, pose);
@@ -191,6 +188,7 @@ inline Outcome run_view(std::span<const std::byte> bytes) {
   if (view.block_count() > kMaxBlocks || joints > kMaxJoints) return out;
   for (bool verify : {true, false})
     if ((out.violation = detail::play(view, verify, bytes, out))) return out;
+  out.violation = detail::play_scalars(view, bytes, out.scalars_ok, out.scalars_failed);
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -21,6 +22,33 @@ namespace {
 Clip with_threshold(Clip c, float threshold) {
   for (JointError& e : c.joint_error) e.threshold = threshold;
   return c;
+}
+
+// Scalar tracks of every kind the format has: animated at 1 and 4 components (one of them so fine that the
+// compressor keeps raw float32 samples), constant, and default (0 throughout).
+std::vector<ScalarTrack> seed_scalars(uint32_t frame_count) {
+  ScalarTrack wave{"face/smile", 1, 0.001f, {}}, fine{"material/rgba", 4, 1e-9f, {}}, held{"ik/pole", 2, 0.001f, {}},
+      zero{"face/frown", 1, 0.001f, {}};
+  for (uint32_t f = 0; f < frame_count; ++f) {
+    const float t = float(f) / 30.0f;
+    wave.values.push_back(0.5f + 0.5f * std::sin(5.0f * t));
+    fine.values.insert(fine.values.end(), {std::sin(7.0f * t), std::cos(2.0f * t), 1e3f * t, -0.5f * t * t});
+    held.values.insert(held.values.end(), {0.5f, -2.0f});
+    zero.values.push_back(0.0f);
+  }
+  return {wave, fine, held, zero};
+}
+
+Clip with_scalars(Clip c) {
+  c.scalars = seed_scalars(c.frame_count);
+  return c;
+}
+
+Clip scalars_only(Clip c) {
+  c.skeleton = {};
+  c.samples.clear();
+  c.joint_error.clear();
+  return with_scalars(c);
 }
 
 }  // namespace
@@ -55,6 +83,8 @@ int main(int argc, char** argv) {
         {"walk_24f_1cm", with_threshold(frames(walk, 30, 24), 0.01f), def},
         {"cmu_5j_20f_fine", with_threshold(first_joints(frames(cmu, 100, 20), 5), 1e-6f), def},
         {"cmu_1j_40f", first_joints(frames(cmu, 0, 40), 1), def},
+        {"walk_33f_scalars", with_scalars(first_joints(frames(walk, 0, 33), 3)), def},  // record 7, a 1-frame last block
+        {"scalars_only_18f", scalars_only(frames(walk, 0, 18)), def},  // track type 1, no joints
     };
     for (const auto& s : seeds) {
       const std::vector<std::byte> bytes = compress(s.clip, s.settings);
