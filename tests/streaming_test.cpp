@@ -9,7 +9,9 @@
 #include <animz/compression/compress.h>
 #include <animz/compression/file_io.h>
 #include <animz/compression/import.h>
+#include <animz/runtime/checksum.h>
 #include <animz/runtime/clip_sampler.h>
+#include <animz/runtime/detail/header_layout.h>
 #include <animz/runtime/scalar_tracks.h>
 #include <animz/streaming/player.h>
 #include <animz/streaming/source.h>
@@ -1042,6 +1044,46 @@ TEST_CASE("streaming: a player's scalar values before the first block, and after
   CHECK(p->sample(pose, values) == Status::IoError);
   for (float v : values) CHECK(v == 0.0f);  // the tracks' default until a good sample
   CHECK(p->sample(pose) == Status::IoError);  // the pose alone still works as before
+}
+
+TEST_CASE("streaming: resident blocks whose scalar part is corrupt give Corrupt, not NotReady for ever") {
+  // Found by fuzz_streaming (tests/regressions/hang-player-scalars-corrupt-block-scalar-part.animz): block 0's
+  // scalar-part offset (record 7) at the block's end passes ScalarTracks::init, its transforms decode, and
+  // Player::sample(pose, scalars) returned NotReady on every call although nothing was left to arrive.
+  Clip clip = first_frames(bvh("01_01.bvh"), 64);
+  clip.scalars = curves(clip.frame_count);
+  std::vector<std::byte> bytes = compress(clip);
+  ClipView view;
+  REQUIRE(ClipView::open(bytes, view) == animz::Status::Ok);
+  REQUIRE(view.block_count() > 1);
+  const std::span<const std::byte> record = view.scalar_record();
+  const size_t at = size_t(record.data() - bytes.data()) + record.size() - 4u * view.block_count();
+  const uint32_t end = view.block_range(0).size;
+  std::memcpy(bytes.data() + at, &end, 4);
+  const uint32_t sum = metadata_checksum(bytes.data(), view.metadata_size());
+  std::memcpy(bytes.data() + format::v2::kMetadataChecksumOffset, &sum, 4);
+  REQUIRE(ClipView::open(bytes, view) == animz::Status::Ok);
+  ScalarTracks tracks;
+  REQUIRE(tracks.init(view) == animz::Status::Ok);
+  std::vector<float> values(tracks.value_count(), 7.0f), expected(tracks.value_count());
+  REQUIRE(tracks.sample(0.0, Looping::Clamp, Rounding::None, expected) == animz::Status::Corrupt);
+
+  Rig rig(memory_source(std::span<const std::byte>(bytes)));
+  PlayerOptions o;
+  o.looping = Looping::Clamp;
+  auto p = rig.player(o);
+  REQUIRE(wait_ready(*p));
+  std::vector<Transform> pose(view.joint_count());
+  CHECK(p->sample(pose) == Status::Ok);  // the transforms are whole
+  CHECK(p->sample(pose, values) == Status::Corrupt);
+  for (float v : values) CHECK(v == 0.0f);  // held: the tracks' default
+  // Block 1's scalar part is whole.
+  const double t = double(view.block_frames() + 1) / view.sample_rate();
+  p->seek(t);
+  REQUIRE(wait_ready(*p));
+  CHECK(p->sample(pose, values) == Status::Ok);
+  REQUIRE(tracks.sample(t, Looping::Clamp, Rounding::None, expected) == animz::Status::Ok);
+  CHECK(std::memcmp(values.data(), expected.data(), values.size() * sizeof(float)) == 0);
 }
 
 TEST_CASE("streaming::Status: every runtime status passes through unchanged, plus three of its own") {

@@ -251,8 +251,9 @@ Status Player::sample(std::span<Transform> out, std::span<float> scalars, bool w
   const uint32_t ba = clip_->view().block_of(p.frame_a), bb = clip_->view().block_of(p.frame_b);
   const Slot* a = find(ba, &failed);
   const Slot* b = a && bb == ba ? a : find(bb, &failed);
+  animz::Status scalar_status = animz::Status::Ok;
   if (a && b && sampler_->sample(p, a->buffer, b->buffer, out) == animz::Status::Ok &&
-      (!with_scalars || clip_->scalars_.sample(p, a->bytes, b->bytes, scalars) == animz::Status::Ok)) {
+      (!with_scalars || (scalar_status = clip_->scalars_.sample(p, a->bytes, b->bytes, scalars)) == animz::Status::Ok)) {
     copy(held_, out);
     if (with_scalars) copy(held_scalars_, scalars);
     primed_ = true;
@@ -268,13 +269,18 @@ Status Player::sample(std::span<Transform> out, std::span<float> scalars, bool w
   if (failed >= 0) {  // failed for good: the status says why (reported here if update() has not yet)
     report(uint32_t(failed));
     failure = ring_->slots[failed].error->status;
+  } else if (scalar_status != animz::Status::Ok) {  // resident blocks whose scalar part is corrupt stay so
+    failure = from_runtime(scalar_status);
   }
   ++counters_.misses;
   if (!primed_) ++counters_.startup_misses;
   streamer_->misses.fetch_add(1, std::memory_order_relaxed);
   if (!missing_) {
     missing_ = true;
-    emit(EventKind::Miss, failure, a ? bb : ba, failure == Status::NotReady ? "block not resident yet" : last_error_.message);
+    emit(EventKind::Miss, failure, a ? bb : ba,
+         failure == Status::NotReady            ? "block not resident yet"
+         : scalar_status != animz::Status::Ok ? "the block's scalar tracks do not fit in it"
+                                                : last_error_.message);
   }
   return failure;
 }

@@ -73,7 +73,8 @@ class Player {
   Status sample(std::span<Transform> out);
   // The same, and the clip's scalar tracks at the same time into scalars (clip().scalar_tracks().value_count()
   // floats, as ScalarTracks::sample writes them, bit for bit), from the same blocks: both fresh or both held (the
-  // held values start at 0, the tracks' default). BadArgument if either span has the wrong size. Never blocks,
+  // held values start at 0, the tracks' default); Corrupt (and the held pose and values) when the blocks are
+  // resident but their scalar part is corrupt. BadArgument if either span has the wrong size. Never blocks,
   // locks or allocates. Cost: as sample(out), plus ScalarTracks::sample's.
   Status sample(std::span<Transform> out, std::span<float> scalars);
 
