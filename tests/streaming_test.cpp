@@ -39,29 +39,8 @@
 
 #include "test_data.h"
 
-// Allocations made by the calling thread (the players' hot path runs on the test's thread), through every plain
-// and aligned operator new (the nothrow forms call these), all freed with free().
-namespace {
-thread_local uint64_t t_allocations = 0;
-void* counted(std::size_t n, std::size_t align) {
-  ++t_allocations;
-  void* p = align ? std::aligned_alloc(align, (n + align - 1) / align * align) : std::malloc(n ? n : 1);
-  if (!p) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-void* operator new(std::size_t n) { return counted(n, 0); }
-void* operator new[](std::size_t n) { return counted(n, 0); }
-void* operator new(std::size_t n, std::align_val_t a) { return counted(n, std::max(std::size_t(a), sizeof(void*))); }
-void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#include "counting_allocator.h"  // the players' hot path runs on the test's thread: t_allocations
+using animz::test::t_allocations;
 
 // Inside animz::streaming, so that Status is the streamer's (animz::Status is the runtime's).
 namespace animz::streaming {
