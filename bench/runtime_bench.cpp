@@ -3,8 +3,9 @@
 // Every clip is compressed in-process (animz::offline::compress, default settings), then timed, warm cache:
 //   decode_block   Decoder::decode_block over every block of the clip, for each instruction set the CPU runs;
 //                  ns per block, and MB/s of compressed block bytes decoded.
-//   forward        one pass sampling every frame time in order with ClipSampler::sample (playback), every block
-//                  decode included, divided by the number of poses. Also a pass at 60 Hz display times.
+//   forward        one pass sampling every frame time in order with ClipSampler::sample (playback), starting with
+//                  empty block buffers so that every block decode is included (one-block clips too), divided by
+//                  the number of poses. Also a pass at 60 Hz display times.
 //   seek           ClipSampler::seek at random times (fixed seed): random access, ns per pose.
 //   header         the block header parse a seek at those times pays (inspect::block_rates), ns per seek.
 //   random sample  ClipSampler::sample at the same random times (whole-block decodes), for comparison.
@@ -168,15 +169,16 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
   // Before commit 1e16d55, ClipSampler::load could evict the block holding frame_a while loading frame_b's, and
   // sample() failed with BadArgument. Such a failure is retried (the retry succeeds) and counted, so a
   // regression shows in the report instead of stopping the run, and the timings include the wasted decode.
-  auto sample = [&](double t) {
+  auto sample_with = [&](ClipSampler& with, double t) {
     ++r.calls;
-    Status s = sampler.sample(t, Looping::Clamp, Rounding::None, pose);
+    Status s = with.sample(t, Looping::Clamp, Rounding::None, pose);
     if (s == Status::BadArgument) {
       ++r.retried;
-      s = sampler.sample(t, Looping::Clamp, Rounding::None, pose);
+      s = with.sample(t, Looping::Clamp, Rounding::None, pose);
     }
     check(s, label, "sample");
   };
+  auto sample = [&](double t) { sample_with(sampler, t); };
   auto sample_joint = [&](double t, uint32_t joint, Transform& out) {
     ++r.calls;
     Status s = sampler.sample_joint(t, Looping::Clamp, joint, out);
@@ -189,42 +191,38 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
   const double rate = view.sample_rate();
   const uint32_t frames = view.frame_count();
 
+  // Playback passes (forward, forward60, kept: forward) start with empty block buffers and count every block
+  // decode of the pass, whatever the clip's length, as the side-by-side harness behind
+  // ../shared/reference/side_by_side_2026-12-17.csv did (it emptied animz's buffers before every timed pass):
+  // a one-block 2-frame clip costs (block decode + 2 poses) / 2 per pose. A pass is timed in pieces of
+  // kPosesPerPiece poses; a pass shorter than that is repeated within its piece until the piece holds
+  // kPosesPerPiece poses (a piece of one or two poses would measure the clock), each repeat starting with
+  // ClipSampler::evict_blocks. That eviction is then inside the timed piece where the harness's was not; it
+  // is a few stores (about 1 ns) beside the block decode it forces (tens of ns), and keeps the method the same
+  // for every clip. The first repeat's eviction, and a longer pass's, are untimed (between the passes).
+  auto playback = [&](ClipSampler& with, uint32_t poses, double hz) {
+    const uint32_t repeats = poses < kPosesPerPiece ? (kPosesPerPiece + poses - 1) / poses : 1;
+    auto piece = [&](uint32_t c) {
+      const uint32_t first = c * kPosesPerPiece, end = std::min(poses, first + kPosesPerPiece);
+      for (uint32_t k = 0; k < repeats; ++k) {
+        if (k > 0) with.evict_blocks();
+        for (uint32_t i = first; i < end; ++i) sample_with(with, double(i) / hz);
+      }
+      g_sink = g_sink + pose[c % pose.size()].rotation.x;
+      return (end - first) * repeats;
+    };
+    return measure_passes(piece, [&] { with.evict_blocks(); }, pieces(poses, kPosesPerPiece), budget_ns);
+  };
   // With two blocks, both stay in the sampler's two buffers from one pass to the next; a seek across the
-  // boundary (untimed) empties them, so that every pass decodes every block as on a longer clip. A one-block
-  // clip keeps its block: its playback figures count no decode.
+  // boundary (untimed) empties them, so that every sample_joint pass decodes every block as on a longer clip.
   auto evict_buffers = [&] {
     if (view.block_count() == 2)
       check(sampler.seek((view.block_frames() - 0.5) / rate, Looping::Clamp, Rounding::None, pose), "seek");
   };
 
-  // A one-block clip keeps its block from pass to pass, so its passes are repeated within one piece until the
-  // piece holds kPosesPerPiece poses: a piece of one or two poses would measure the clock, not the pose.
-  const uint32_t one_block_repeats = view.block_count() == 1 ? (kPosesPerPiece + frames - 1) / frames : 1;
-
-  // Forward playback at every frame time, in pieces of kPosesPerPiece frames (4 blocks' worth).
-  if (want("forward")) {
-    auto piece = [&](uint32_t c) {
-      const uint32_t first = c * kPosesPerPiece, end = std::min(frames, first + kPosesPerPiece);
-      for (uint32_t k = 0; k < one_block_repeats; ++k)
-        for (uint32_t f = first; f < end; ++f) sample(double(f) / rate);
-      g_sink = g_sink + pose[c % pose.size()].rotation.x;
-      return (end - first) * one_block_repeats;
-    };
-    r.set(kForward, measure_passes(piece, evict_buffers, pieces(frames, kPosesPerPiece), budget_ns));
-  }
-  // Forward playback at 60 Hz display times (interpolating between frames).
-  if (want("forward60")) {
-    const uint32_t poses = uint32_t(std::floor(double(view.duration()) * 60.0)) + 1;
-    const uint32_t repeats = view.block_count() == 1 ? (kPosesPerPiece + poses - 1) / poses : 1;
-    auto piece = [&](uint32_t c) {
-      const uint32_t first = c * kPosesPerPiece, end = std::min(poses, first + kPosesPerPiece);
-      for (uint32_t k = 0; k < repeats; ++k)
-        for (uint32_t i = first; i < end; ++i) sample(double(i) / 60.0);
-      g_sink = g_sink + pose[c % pose.size()].rotation.y;
-      return (end - first) * repeats;
-    };
-    r.set(kForward60, measure_passes(piece, evict_buffers, pieces(poses, kPosesPerPiece), budget_ns));
-  }
+  // Forward playback at every frame time, and at 60 Hz display times (interpolating between frames).
+  if (want("forward")) r.set(kForward, playback(sampler, frames, rate));
+  if (want("forward60")) r.set(kForward60, playback(sampler, uint32_t(std::floor(double(view.duration()) * 60.0)) + 1, 60.0));
 
   // Random times, fixed seed, uniform over the clip; a random joint for each.
   std::vector<double> times(seek_count);
@@ -306,17 +304,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
     DecoderOptions keep;
     keep.keep_headers = true;
     check(kept.init(view, keep, {}, g_write), label, "sampler init (keep_headers)");
-    auto forward = [&](uint32_t c) {
-      const uint32_t first = c * kPosesPerPiece, end = std::min(frames, first + kPosesPerPiece);
-      for (uint32_t f = first; f < end; ++f) check(kept.sample(double(f) / rate, Looping::Clamp, Rounding::None, pose), label, "sample");
-      g_sink = g_sink + pose[c % pose.size()].rotation.x;
-      return end - first;
-    };
-    auto evict_kept = [&] {
-      if (view.block_count() == 2)
-        check(kept.seek((view.block_frames() - 0.5) / rate, Looping::Clamp, Rounding::None, pose), "seek");
-    };
-    r.set(kForwardKept, measure_passes(forward, evict_kept, pieces(frames, kPosesPerPiece), budget_ns));
+    r.set(kForwardKept, playback(kept, frames, rate));
     auto seeks = [&](uint32_t c) {
       uint32_t first, end;
       seek_range(c, first, end);
@@ -373,7 +361,7 @@ void print_clip(const Prepared& pc, const ClipResult& r) {
                 double(pc.file.size()) / acl.bytes);
   else
     std::printf("; no ACL figures for this clip");
-  if (v.block_count() < 2) std::printf("; one block: playback passes reuse it");
+  if (v.block_count() < 2 && v.animated_count() > 0) std::printf("; one block, decoded again in every playback pass");
   std::printf("\n\n| measure | animz median | animz p10 | ACL 2.1 | ACL / animz (median, p10) |\n"
               "|---|---:|---:|---:|---:|\n");
   const double frames_per_block = double(v.frame_count()) / double(v.block_count());

@@ -546,6 +546,39 @@ TEST_CASE("ClipSampler: a jump, then a time between two blocks, keeps frame_a's 
   CHECK(same_bits(one, ref.pose({31, 32, 0.5f})[0]));
 }
 
+TEST_CASE("ClipSampler::evict_blocks: the next sample decodes its block again, and the pose is the same") {
+  Decoded d;
+  compress_into(d, short_clip(40));
+  const Reference ref(d.view);
+  const ClipView& v = d.view;
+  const double rate = v.sample_rate();
+  std::vector<Transform> pose(v.joint_count());
+  // Every frame time and midpoint, evicting before each: the same bits as the reference.
+  for (uint32_t i = 0; i + 1 < 2 * v.frame_count(); ++i) {
+    d.sampler.evict_blocks();
+    REQUIRE(d.sampler.sample(i * 0.5 / rate, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+    CHECK(same_bits(pose, ref.pose(locate(v.frame_count(), v.sample_rate(), i * 0.5 / rate, Looping::Clamp))));
+  }
+  // Proof of the decode: block 1's bytes changed under a sampler that holds it (checksums off, as they are only
+  // checked on a block's first decode anyway). Without eviction the held block plays on; after it, the block
+  // is decoded from the changed bytes, which fails or gives another pose.
+  std::vector<std::byte> live = d.bytes;
+  ClipView lv;
+  REQUIRE(ClipView::open(live, lv) == Status::Ok);
+  ClipSampler s;
+  REQUIRE(s.init(lv, {false, Isa::Auto}) == Status::Ok);
+  const double t = 20.25 / rate;
+  REQUIRE(s.sample(t, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  const std::vector<Transform> before = pose;
+  const BlockRange r = lv.block_range(1);
+  for (uint32_t i = r.size / 2; i < r.size; ++i) live[r.offset + i] ^= std::byte{0x5a};
+  REQUIRE(s.sample(t, Looping::Clamp, Rounding::None, pose) == Status::Ok);
+  CHECK(same_bits(pose, before));
+  s.evict_blocks();
+  const Status again = s.sample(t, Looping::Clamp, Rounding::None, pose);
+  CHECK((again != Status::Ok || !same_bits(pose, before)));
+}
+
 TEST_CASE("a moved ClipSampler or Decoder keeps playing: each holds its ClipView by value") {
   // An engine keeps the view and the sampler side by side (docs/runtime.md) and moves them around; a decoder
   // that pointed at the view it was given would then read the old object's memory.
@@ -915,6 +948,9 @@ TEST_CASE("no allocation in decode or sample after init") {
           failures += d.sampler.sample(t, l, r, pose) != Status::Ok;
           sink += pose[n / 2].translation.y;
           failures += d.sampler.seek(t, l, r, pose) != Status::Ok;
+          sink += pose[n / 2].rotation.x;
+          d.sampler.evict_blocks();
+          failures += d.sampler.sample(t, l, r, pose) != Status::Ok;
           sink += pose[n / 2].rotation.x;
           failures += kept.seek(t, l, r, pose) != Status::Ok;
           sink += pose[n / 2].rotation.y;

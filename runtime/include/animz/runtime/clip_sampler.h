@@ -29,6 +29,14 @@ class ClipSampler {
   // One joint at a random time: the block's rates and ranges, then that joint's sub-tracks only.
   Status seek_joint(double t, Looping looping, uint32_t joint, Transform& out);
 
+  // Empties the two block buffers (their memory stays): the next sample() decodes its blocks again, as the
+  // first one after init() does. A few stores; the decoder's state (checksums verified, the last header parsed)
+  // is kept. For benchmarks that count every block decode of a pass, and for tools that want a cold start.
+  void evict_blocks() {
+    for (BlockBuffer& b : buffers_) b.clear();
+    victim_ = 0;
+  }
+
   const ClipView& clip() const { return decoder_.clip(); }
   Decoder& decoder() { return decoder_; }
   const Sampler& sampler() const { return sampler_; }
