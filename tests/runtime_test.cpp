@@ -447,6 +447,90 @@ TEST_CASE("locate: Wrap repeats with period frame_count / sample_rate and blends
   CHECK(is(at(9.75 / 8, Rounding::Floor), 9, 9, 0.0f));
 }
 
+namespace {
+
+// locate() as it was written before it was rearranged for speed (2026-12-22): the new one must give the same
+// frame_a, frame_b and alpha bits for every input.
+SamplePoint locate_before(uint32_t frame_count, float sample_rate, double t, Looping looping, Rounding rounding) {
+  SamplePoint p;
+  if (frame_count == 0 || !(sample_rate > 0.0f)) return p;
+  double frame = std::isnan(t) ? 0.0 : t * double(sample_rate);
+  if (looping == Looping::Wrap) {
+    const double period = double(frame_count);
+    if (!std::isfinite(frame)) frame = 0.0;
+    frame = std::fmod(frame, period);
+    if (frame < 0.0) frame += period;
+    if (frame >= period) frame = 0.0;
+    p.frame_a = std::min(uint32_t(frame), frame_count - 1);
+    p.frame_b = p.frame_a + 1 == frame_count ? 0 : p.frame_a + 1;
+  } else {
+    frame = std::clamp(frame, 0.0, double(frame_count - 1));
+    p.frame_a = std::min(uint32_t(frame), frame_count - 1);
+    p.frame_b = std::min(p.frame_a + 1, frame_count - 1);
+  }
+  p.alpha = float(frame - double(p.frame_a));
+  switch (rounding) {
+    case Rounding::None: break;
+    case Rounding::Floor: p.alpha = 0.0f; break;
+    case Rounding::Ceil: p.alpha = p.alpha > 0.0f ? 1.0f : 0.0f; break;
+    case Rounding::Nearest: p.alpha = p.alpha >= 0.5f ? 1.0f : 0.0f; break;
+  }
+  if (p.alpha == 1.0f) p = {p.frame_b, p.frame_b, 0.0f};
+  if (p.alpha == 0.0f) p.frame_b = p.frame_a;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("locate: the same bits as the formula it replaced, for every kind of time") {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const double dmax = std::numeric_limits<double>::max(), dmin = std::numeric_limits<double>::denorm_min();
+  const std::vector<uint32_t> counts = {0, 1, 2, 3, 10, 16, 17, 33, 1000, 4000000000u};
+  const std::vector<float> rates = {30.0f, 8.0f, 24.0f, 29.97f, 120.0f, 1e-3f, 7e6f, 0.0f, -30.0f,
+                                    std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()};
+  std::vector<double> times = {0.0, -0.0, nan, -nan, inf, -inf, dmax, -dmax, dmin, -dmin, 1e-300, -1e-300,
+                               1e300, -1e300, 4294967296.0, 1e10, -1e10};
+  uint64_t state = 0x6c6f63617465ull;  // splitmix64: random times at every scale, both signs
+  auto next = [&] {
+    uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  };
+  for (int i = 0; i < 3000; ++i) {
+    const double u = double(next() >> 11) * 0x1.0p-53;
+    const int scale = int(next() % 40) - 20;
+    times.push_back((next() & 1 ? -1.0 : 1.0) * std::ldexp(u, scale));
+  }
+  uint64_t compared = 0, differ = 0;
+  for (uint32_t count : counts)
+    for (float rate : rates) {
+      std::vector<double> ts = times;
+      // Exact frame times, the doubles either side of them, midpoints, and the ends of one or two periods.
+      for (uint32_t f = 0; f <= std::min(count, 40u) + 1 && rate > 0.0f; ++f)
+        for (double t : {double(f) / double(rate), (f + 0.5) / double(rate), (f + 0.25) / rate,
+                         (double(count) + f) / double(rate), -double(f) / double(rate)}) {
+          ts.push_back(t);
+          ts.push_back(std::nextafter(t, inf));
+          ts.push_back(std::nextafter(t, -inf));
+        }
+      for (double t : ts)
+        for (Looping l : {Looping::Clamp, Looping::Wrap})
+          for (Rounding r : {Rounding::None, Rounding::Floor, Rounding::Ceil, Rounding::Nearest}) {
+            const SamplePoint a = locate(count, rate, t, l, r), b = locate_before(count, rate, t, l, r);
+            ++compared;
+            if (a.frame_a != b.frame_a || a.frame_b != b.frame_b || std::memcmp(&a.alpha, &b.alpha, 4) != 0) {
+              if (++differ <= 5)
+                FAIL_CHECK("count " << count << " rate " << rate << " t " << t << " looping " << int(l)
+                                    << " rounding " << int(r) << ": " << a.frame_a << "," << a.frame_b << ","
+                                    << a.alpha << " against " << b.frame_a << "," << b.frame_b << "," << b.alpha);
+            }
+          }
+    }
+  CHECK(differ == 0);
+  CHECK(compared > 500000);
+}
+
 TEST_CASE("locate: rounding modes") {
   auto at = [](double frame, Rounding r) { return locate(10, 8.0f, frame / 8, Looping::Clamp, r); };
   auto is = [](const SamplePoint& p, uint32_t a, uint32_t b, float alpha) {

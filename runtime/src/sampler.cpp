@@ -12,33 +12,44 @@ namespace animz {
 
 using namespace format;
 
+// The fields are kept in registers and the result built once at the end, frame_a and frame_b as one 8-byte
+// value: assigned one by one, g++ returned them through two 4-byte stores and an 8-byte load, a
+// store-forwarding stall on every pose (perf annotate; docs/performance.md, "Short clips").
 SamplePoint locate(uint32_t frame_count, float sample_rate, double t, Looping looping, Rounding rounding) {
-  SamplePoint p;
-  if (frame_count == 0 || !(sample_rate > 0.0f)) return p;
+  if (frame_count == 0 || !(sample_rate > 0.0f)) return {};
   double frame = std::isnan(t) ? 0.0 : t * double(sample_rate);
+  uint32_t a, b;
   if (looping == Looping::Wrap) {
     const double period = double(frame_count);
     if (!std::isfinite(frame)) frame = 0.0;
-    frame = std::fmod(frame, period);
-    if (frame < 0.0) frame += period;
-    if (frame >= period) frame = 0.0;  // fmod of a tiny negative number can round up to the period
-    p.frame_a = std::min(uint32_t(frame), frame_count - 1);
-    p.frame_b = p.frame_a + 1 == frame_count ? 0 : p.frame_a + 1;
+    // fmod(frame, period) is frame itself in [0, period) (and -0 for -0): no call for the first period.
+    if (!(frame >= 0.0 && frame < period)) {
+      frame = std::fmod(frame, period);
+      if (frame < 0.0) frame += period;
+      if (frame >= period) frame = 0.0;  // fmod of a tiny negative number can round up to the period
+    }
+    a = std::min(uint32_t(frame), frame_count - 1);
+    b = a + 1 == frame_count ? 0 : a + 1;
   } else {
     frame = std::clamp(frame, 0.0, double(frame_count - 1));
-    p.frame_a = std::min(uint32_t(frame), frame_count - 1);
-    p.frame_b = std::min(p.frame_a + 1, frame_count - 1);
+    a = std::min(uint32_t(frame), frame_count - 1);
+    b = std::min(a + 1, frame_count - 1);
   }
-  p.alpha = float(frame - double(p.frame_a));
+  float alpha = float(frame - double(a));
   switch (rounding) {
     case Rounding::None: break;
-    case Rounding::Floor: p.alpha = 0.0f; break;
-    case Rounding::Ceil: p.alpha = p.alpha > 0.0f ? 1.0f : 0.0f; break;
-    case Rounding::Nearest: p.alpha = p.alpha >= 0.5f ? 1.0f : 0.0f; break;
+    case Rounding::Floor: alpha = 0.0f; break;
+    case Rounding::Ceil: alpha = alpha > 0.0f ? 1.0f : 0.0f; break;
+    case Rounding::Nearest: alpha = alpha >= 0.5f ? 1.0f : 0.0f; break;
   }
-  // A pose exactly on a frame needs only that frame's block.
-  if (p.alpha == 1.0f) p = {p.frame_b, p.frame_b, 0.0f};
-  if (p.alpha == 0.0f) p.frame_b = p.frame_a;
+  // A pose exactly on a frame needs only that frame's block (alpha kept, not 0.0f: a -0 stays -0, as it was).
+  if (alpha == 1.0f) a = b, alpha = 0.0f;
+  if (alpha == 0.0f) b = a;
+  static_assert(offsetof(SamplePoint, frame_b) == offsetof(SamplePoint, frame_a) + 4);
+  SamplePoint p;
+  const uint64_t ab = uint64_t(a) | uint64_t(b) << 32;  // little-endian: frame_a in the low half
+  std::memcpy(&p.frame_a, &ab, 8);
+  p.alpha = alpha;
   return p;
 }
 
