@@ -1490,4 +1490,9 @@ TEST_CASE("bad arguments to the decoder and samplers") {
   CHECK(d.sampler.sample(0.1, Looping::Clamp, Rounding::None, pose) == Status::Ok);
   ClipSampler rest_mismatch;
   CHECK(rest_mismatch.init(v, {}, std::span(wrong)) == Status::BadArgument);
+  // A sampler whose init failed, or that was never initialised, fails its calls (it takes Sampler::sample's
+  // checked path, not the one for a sampler known to be set up).
+  CHECK(rest_mismatch.sample(0.1, Looping::Clamp, Rounding::None, pose) != Status::Ok);
+  ClipSampler never;
+  CHECK(never.sample(0.1, Looping::Clamp, Rounding::None, pose) != Status::Ok);
 }

@@ -5,7 +5,7 @@ namespace animz {
 
 Status ClipSampler::init(const ClipView& clip, const DecoderOptions& options, std::span<const Transform> rest_pose,
                          PoseWrite write) {
-  still_ = false;
+  still_ = ready_ = false;
   if (clip.size() < clip.file_size()) return Status::BadArgument;
   if (Status s = decoder_.init(clip, options); s != Status::Ok) return s;
   if (Status s = sampler_.init(clip, rest_pose, options.isa, write); s != Status::Ok) return s;
@@ -18,6 +18,7 @@ Status ClipSampler::init(const ClipView& clip, const DecoderOptions& options, st
     const std::span<const std::byte> bytes = clip.block_bytes(b);
     still_ = checksum(bytes.data(), bytes.size()) == clip.block_range(b).checksum;
   }
+  ready_ = true;
   return Status::Ok;
 }
 
@@ -55,7 +56,10 @@ Status ClipSampler::sample(double t, Looping looping, Rounding rounding, std::sp
   const SamplePoint p = locate(clip().frame_count(), clip().sample_rate(), t, looping, rounding);
   const BlockBuffer *a = nullptr, *b = nullptr;
   if (Status s = load(p.frame_a, a, b, p.frame_b); s != Status::Ok) return s;
-  return sampler_.sample(p, *a, *b, out);
+  if (!ready_ || out.size() != sampler_.base_pose().size() || !a->holds(p.frame_a) || !b->holds(p.frame_b))
+    return sampler_.sample(p, *a, *b, out);  // its checks say what is wrong
+  sampler_.blend(p.frame_a, p.frame_b, p.alpha, *a, *b, out);
+  return Status::Ok;
 }
 
 Status ClipSampler::sample_joint(double t, Looping looping, uint32_t joint, Transform& out) {

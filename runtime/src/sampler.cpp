@@ -164,14 +164,19 @@ Status Sampler::sample_still_joint(uint32_t joint, Transform& out) const {
   return Status::Ok;
 }
 
-Status Sampler::sample(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b, std::span<Transform> out) const {
-  if (out.size() != base_.size() || !ready(p, a, b)) return Status::BadArgument;
+void Sampler::blend(uint32_t frame_a, uint32_t frame_b, float alpha, const BlockBuffer& a, const BlockBuffer& b,
+                    std::span<Transform> out) const {
   write_base(out);
-  if (lanes_ == 0) return Status::Ok;
-  const kernels::SampleArgs args{a.row(p.frame_a - a.first_frame()), b.row(p.frame_b - b.first_frame()), p.alpha,
+  if (lanes_ == 0) return;
+  const kernels::SampleArgs args{a.row(frame_a - a.first_frame()), b.row(frame_b - b.first_frame()), alpha,
                                  groups_, lanes_, rotations_, offsets_.data(),
                                  reinterpret_cast<std::byte*>(out.data())};
   kernels::kernels(isa_).sample(args);
+}
+
+Status Sampler::sample(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b, std::span<Transform> out) const {
+  if (out.size() != base_.size() || !ready(p, a, b)) return Status::BadArgument;
+  blend(p.frame_a, p.frame_b, p.alpha, a, b, out);
   return Status::Ok;
 }
 

@@ -51,6 +51,10 @@ class ClipSampler {
   // A clip with nothing animated whose blocks (empty, as the writer makes them) all pass their checksums: every
   // call writes the still pose straight away, as decoding its blocks could not fail or change it.
   bool still_ = false;
+  // init() succeeded: the buffers are reserved for the clip the sampler was built for, so a pose skips
+  // Sampler::sample's checks of their layout (it still checks that they hold its frames). The decoder cannot
+  // break that: it decodes only into buffers of its own clip's layout.
+  bool ready_ = false;
   BlockBuffer buffers_[2];
   uint32_t victim_ = 0;
 };

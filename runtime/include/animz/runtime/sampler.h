@@ -94,7 +94,12 @@ class Sampler {
   }
 
  private:
+  friend class ClipSampler;  // blend(): its buffers are reserved for the clip, which init() checked once
   bool ready(const SamplePoint& p, const BlockBuffer& a, const BlockBuffer& b) const;
+  // sample() without its checks: a must hold frame_a and b frame_b, both reserved for this clip, and out must
+  // have joint_count transforms. By value: a SamplePoint passed by reference is read back from the stack.
+  void blend(uint32_t frame_a, uint32_t frame_b, float alpha, const BlockBuffer& a, const BlockBuffer& b,
+             std::span<Transform> out) const;
   // Writes what the pose takes from base_: all of it, or (PoseWrite::Stored) the runs of constant sub-tracks.
   void write_base(std::span<Transform> out) const;
   // The joint's value from base_ (PoseWrite::Stored: its constant sub-tracks only).
