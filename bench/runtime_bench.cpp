@@ -20,6 +20,7 @@
 //
 // Usage: animz_bench_runtime [clip files...] [--filter TEXT] [--budget-ms N] [--repeat N] [--seeks N]
 //                            [--only decode,forward,forward60,seek,header,random,joint,kept] [--gltf-rate HZ] [--shared DIR]
+//                            [--write all|stored] [--looping clamp|wrap] [--frames N]
 
 #include "bench_common.h"
 
@@ -113,6 +114,8 @@ std::string g_only;
 // --write stored: every ClipSampler writes only the sub-tracks the clip stores (PoseWrite::Stored), as ACL's
 // writer skips the ones at the bind pose; the engine keeps its bind pose in the output.
 PoseWrite g_write = PoseWrite::All;
+// --looping wrap: every timed call with Looping::Wrap (a looping clip); the times stay within the clip.
+Looping g_looping = Looping::Clamp;
 bool want(const char* what) {
   return g_only.empty() || ("," + g_only + ",").find("," + std::string(what) + ",") != std::string::npos;
 }
@@ -171,20 +174,20 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
   // regression shows in the report instead of stopping the run, and the timings include the wasted decode.
   auto sample_with = [&](ClipSampler& with, double t) {
     ++r.calls;
-    Status s = with.sample(t, Looping::Clamp, Rounding::None, pose);
+    Status s = with.sample(t, g_looping, Rounding::None, pose);
     if (s == Status::BadArgument) {
       ++r.retried;
-      s = with.sample(t, Looping::Clamp, Rounding::None, pose);
+      s = with.sample(t, g_looping, Rounding::None, pose);
     }
     check(s, label, "sample");
   };
   auto sample = [&](double t) { sample_with(sampler, t); };
   auto sample_joint = [&](double t, uint32_t joint, Transform& out) {
     ++r.calls;
-    Status s = sampler.sample_joint(t, Looping::Clamp, joint, out);
+    Status s = sampler.sample_joint(t, g_looping, joint, out);
     if (s == Status::BadArgument) {
       ++r.retried;
-      s = sampler.sample_joint(t, Looping::Clamp, joint, out);
+      s = sampler.sample_joint(t, g_looping, joint, out);
     }
     check(s, label, "sample_joint");
   };
@@ -242,7 +245,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
       uint32_t first, end;
       seek_range(c, first, end);
       for (uint32_t i = first; i < end; ++i)
-        check(sampler.seek(times[i], Looping::Clamp, Rounding::None, pose), label, "seek");
+        check(sampler.seek(times[i], g_looping, Rounding::None, pose), label, "seek");
       g_sink = g_sink + pose[0].translation.x;
       return end - first;
     };
@@ -292,7 +295,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
       uint32_t first, end;
       seek_range(c, first, end);
       for (uint32_t i = first; i < end; ++i)
-        check(sampler.seek_joint(times[i], Looping::Clamp, joints[i], out), label, "seek_joint");
+        check(sampler.seek_joint(times[i], g_looping, joints[i], out), label, "seek_joint");
       g_sink = g_sink + out.rotation.w;
       return end - first;
     };
@@ -308,7 +311,7 @@ ClipResult run_clip(const Prepared& pc, double budget_ns, uint32_t seek_count) {
     auto seeks = [&](uint32_t c) {
       uint32_t first, end;
       seek_range(c, first, end);
-      for (uint32_t i = first; i < end; ++i) check(kept.seek(times[i], Looping::Clamp, Rounding::None, pose), label, "seek");
+      for (uint32_t i = first; i < end; ++i) check(kept.seek(times[i], g_looping, Rounding::None, pose), label, "seek");
       g_sink = g_sink + pose[0].translation.z;
       return end - first;
     };
@@ -451,6 +454,8 @@ int main(int argc, char** argv) {
   p.text("--only", "LIST", "decode,forward,forward60,seek,header,random,joint,kept: only these figures", &g_only);
   std::string write = "all";
   p.text("--write", "all|stored", "which sub-tracks a pose writes (PoseWrite; default all)", &write);
+  std::string looping = "clamp";
+  p.text("--looping", "clamp|wrap", "the Looping of every timed call (default clamp)", &looping);
   uint32_t keep_frames = 0;
   p.number("--frames", "N", "a whole number", "keep only each clip's first N frames (1: nothing animated)",
            &keep_frames, animz::cli::Positive);
@@ -460,6 +465,11 @@ int main(int argc, char** argv) {
     return 2;
   }
   g_write = write == "stored" ? PoseWrite::Stored : PoseWrite::All;
+  if (looping != "clamp" && looping != "wrap") {
+    std::fprintf(stderr, "animz_bench_runtime: --looping takes clamp or wrap, not '%s'\n", looping.c_str());
+    return 2;
+  }
+  g_looping = looping == "wrap" ? Looping::Wrap : Looping::Clamp;
   print_machine("animz_bench_runtime");
   std::printf("best isa: %s; %.0f ms per figure, %d repeat(s); %u random times per pass\n", isa_name(best_isa()),
               args.budget_ms, repeat, seeks);
@@ -474,7 +484,8 @@ int main(int argc, char** argv) {
       c.label += "@" + std::to_string(keep_frames) + "f";
       c.ref = nullptr;  // ACL's figures are for the whole clip
     }
-  std::printf("poses write %s sub-tracks%s\n", g_write == PoseWrite::Stored ? "only the stored" : "every",
+  std::printf("poses write %s sub-tracks, Looping::%s%s\n", g_write == PoseWrite::Stored ? "only the stored" : "every",
+              g_looping == Looping::Wrap ? "Wrap" : "Clamp",
               keep_frames ? (", clips cut to their first " + std::to_string(keep_frames) + " frames").c_str() : "");
 
   std::vector<Prepared> clips;
