@@ -16,16 +16,15 @@ namespace {
 
 // The rows of Decoder's per-lane tables.
 enum SetupWord : uint32_t { kRateBit, kDropBit, kDropMask, kRecordBit, kValid, kSetupWords };
-enum BlockWord : uint32_t { kRate, kDropped, kStride, kPrefix0, kPrefix1, kMask0, kMask1, kMask2, kStart, kBlockWords };
+enum BlockWord : uint32_t {
+  kRate, kDropped, kStride, kPrefix0, kPrefix1, kMask0, kMask1, kMask2, kRecord0, kRecord1, kStart, kBlockWords
+};
 constexpr uint32_t kSetupFloats = 8;  // clip min and extent of 4 components
 constexpr uint32_t kBlockFloats = 6;  // offset and scale of 3 components
 // The largest block parse() accepts, so that bit positions fit 32 bits; a valid block is far smaller.
 constexpr uint32_t kMaxBlockBytes = 1u << 28;
 
-// Entries per row of the per-lane tables.
-uint32_t table_width(uint32_t groups) {
-  return (groups * lanes::kWidth + lanes::kParseWidth - 1) / lanes::kParseWidth * lanes::kParseWidth;
-}
+using lanes::table_width;
 
 // The per-block rows as the kernels see them; width = table_width(groups).
 kernels::LaneBlock lane_rows(uint32_t* words, float* floats, uint8_t* raw, uint32_t width) {
@@ -34,6 +33,7 @@ kernels::LaneBlock lane_rows(uint32_t* words, float* floats, uint8_t* raw, uint3
           words + kStride * width,
           {words + kPrefix0 * width, words + kPrefix1 * width},
           {words + kMask0 * width, words + kMask1 * width, words + kMask2 * width},
+          {words + kRecord0 * width, words + kRecord1 * width},
           {floats, floats + 2 * width, floats + 4 * width},
           {floats + width, floats + 3 * width, floats + 5 * width},
           words + kStart * width,
@@ -52,14 +52,14 @@ void BlockBuffer::reserve(const ClipView& clip) {
   if (lanes::layout(clip, l) != Status::Ok) l = {};
   groups_ = l.groups;
   frames_ = clip.block_frames();
-  lane_of_track_ = std::move(l.lane_of_track);
+  tracks_ = l.lanes;
   data_.assign(lanes::buffer_floats(groups_, frames_) + 16, 0.0f);  // 16 more for the 64-byte alignment
   clear();
 }
 
 size_t BlockBuffer::bytes_for(const ClipView& clip) {
   const uint32_t groups = (clip.animated_count() + lanes::kWidth - 1) / lanes::kWidth;
-  return (lanes::buffer_floats(groups, clip.block_frames()) + 16) * sizeof(float) + size_t(clip.animated_count()) * sizeof(uint32_t);
+  return (lanes::buffer_floats(groups, clip.block_frames()) + 16) * sizeof(float);
 }
 
 
@@ -101,12 +101,14 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
   if (Status s = lanes::layout(clip, l); s != Status::Ok) return s;
   const uint32_t n = l.lanes, width = table_width(l.groups);
   track_count_ = n;
-  lane_of_track_ = std::move(l.lane_of_track);
   groups_ = l.groups;
   verified_.assign(clip.block_count(), 0);
   parsed_block_ = kNoParse;
+  affines_ready_ = false;
   const bool drop_largest = clip.flags() & kFlagDropLargest;
-  const uint64_t header_bits = uint64_t(n) * kRateBits + (drop_largest ? uint64_t(l.rotations) * 2 : 0);
+  uint64_t rotations = 0;
+  for (uint32_t lane = 0; lane < n; ++lane) rotations += l.rotation[lane] & 1u;
+  const uint64_t header_bits = uint64_t(n) * kRateBits + (drop_largest ? rotations * 2 : 0);
   header_bytes_ = uint32_t((header_bits + 7) / 8);
   setup_words_.assign(size_t(kSetupWords) * width, 0);
   setup_floats_.assign(size_t(kSetupFloats) * width, 0.0f);
@@ -117,16 +119,20 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
   raw_.assign(size_t(groups_) * slots, 0);
   kept_.assign(options.keep_headers ? clip.block_count() : 0, 0);
   slot_ = 0;
-  for (uint32_t lane = 0; lane < n; ++lane) {
-    const uint32_t i = l.track_of_lane[lane];
-    const inspect::AnimatedTrack& t = l.tracks[i];
+  uint32_t rotations_before = 0;
+  for (uint32_t lane = 0; lane < width; ++lane) {
     uint32_t* w = &setup_words_[lane];
-    w[kRateBit * width] = i * kRateBits;
+    // A rotation's dropped component sits at 2 bits per rotation after the rates, in file order. Every lane
+    // holds the position of the next rotation's field, so that a lane vector's fields start at its first lane's.
+    if (drop_largest) w[kDropBit * width] = n * kRateBits + rotations_before * 2;
+    if (lane >= n) continue;
+    const inspect::AnimatedTrack& t = l.tracks[lane];
+    w[kRateBit * width] = lane * kRateBits;
     if (t.sub_track == kRotation && drop_largest) {
-      w[kDropBit * width] = n * kRateBits + lane * 2;  // rotations take the first lanes, in file order
       w[kDropMask * width] = ~0u;
+      ++rotations_before;
     }
-    w[kRecordBit * width] = (header_bytes_ + i * kRangeRecordBytes) * 8;
+    w[kRecordBit * width] = (header_bytes_ + lane * kRangeRecordBytes) * 8;
     w[kValid * width] = ~0u;
     for (uint32_t c = 0; c < t.range_components; ++c)
       inspect::clip_range(clip, t.clip_range + c, setup_floats_[(2 * c) * width + lane], setup_floats_[(2 * c + 1) * width + lane]);
@@ -141,8 +147,18 @@ kernels::LaneBlock Decoder::lane_block() {
                    width);
 }
 
+kernels::LaneSetup Decoder::lane_setup() const {
+  const uint32_t width = table_width(groups_);
+  const uint32_t* sw = setup_words_.data();
+  const float* sf = setup_floats_.data();
+  return {sw + kRateBit * width, sw + kDropBit * width, sw + kDropMask * width, sw + kRecordBit * width, sw + kValid * width,
+          {sf, sf + 2 * width, sf + 4 * width, sf + 6 * width},
+          {sf + width, sf + 3 * width, sf + 5 * width, sf + 7 * width}};
+}
+
 // Reads block b's rates and ranges into the per-lane state, checking that every sample lies inside the block.
-Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
+// Without `affines`, only pass 1 (kernels::Kernels::parse) and the start bits: a seek does pass 2 on the way.
+Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes, bool affines) {
   if (b >= clip_.block_count()) return Status::BadArgument;
   const BlockRange range = clip_.block_range(b);
   if (bytes.size() != range.size) return Status::BadArgument;
@@ -151,40 +167,39 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
     if (checksum(p, bytes.size()) != range.checksum) return Status::ChecksumMismatch;
     verified_[b] = 1;
   }
+  const kernels::Kernels& k = kernels::kernels(isa_);
   if (options_.keep_headers) {
     slot_ = b;
     if (kept_[b]) return Status::Ok;
-  } else {
+    affines = true;
+  } else if (b == parsed_block_ && p == parsed_data_) {
     // The same block from the same bytes again (scrubbing, a seek then playback): its header is parsed already.
-    if (b == parsed_block_ && p == parsed_data_) return Status::Ok;
-    parsed_block_ = kNoParse;
+    if (affines && !affines_ready_) k.affines(lane_setup(), lane_block(), groups_);
+    affines_ready_ |= affines;
+    return Status::Ok;
   }
+  parsed_block_ = kNoParse;
   const uint32_t n = track_count_;
   if (n == 0) return Status::Ok;
   const uint64_t first_sample = (uint64_t(header_bytes_) + uint64_t(n) * kRangeRecordBytes) * 8;
   if (first_sample > uint64_t(bytes.size()) * 8 || bytes.size() >= kMaxBlockBytes) return Status::Corrupt;
-  const uint32_t width = table_width(groups_);
   const kernels::LaneBlock blk = lane_block();
-  const uint32_t* sw = setup_words_.data();
-  const float* sf = setup_floats_.data();
-  const kernels::LaneSetup setup{sw + kRateBit * width, sw + kDropBit * width, sw + kDropMask * width,
-                                 sw + kRecordBit * width, sw + kValid * width,
-                                 {sf, sf + 2 * width, sf + 4 * width, sf + 6 * width},
-                                 {sf + width, sf + 3 * width, sf + 5 * width, sf + 7 * width}};
-  kernels::kernels(isa_).parse({p, uint32_t(bytes.size())}, setup, blk, groups_);
+  const kernels::LaneSetup setup = lane_setup();
+  k.parse({p, uint32_t(bytes.size())}, setup, blk, groups_);
   if (bytes.size() < 8) std::memset(blk.raw, 1, groups_);  // too small for 8-byte loads
   // Samples follow in file order, each track's frames one after another.
   const uint32_t frames = clip_.block_frames(b);
   uint64_t bit = first_sample;
-  for (uint32_t i = 0; i < n; ++i) {
-    const uint32_t lane = lane_of_track_[i];
+  for (uint32_t lane = 0; lane < n; ++lane) {
     blk.start[lane] = uint32_t(bit);
     bit += uint64_t(frames) * blk.stride[lane];
   }
   if (bit > uint64_t(bytes.size()) * 8) return Status::Corrupt;
+  if (affines) k.affines(setup, blk, groups_);
   if (options_.keep_headers) kept_[b] = 1;
   parsed_block_ = b;
   parsed_data_ = p;
+  affines_ready_ = affines;
   return Status::Ok;
 }
 
@@ -211,7 +226,7 @@ Status Decoder::decode_frames(uint32_t b, std::span<const std::byte> bytes, uint
 }
 
 size_t Decoder::bytes() const {
-  return lane_of_track_.size() * sizeof(uint32_t) + verified_.size() +
+  return verified_.size() +
          (setup_words_.size() + block_words_.size()) * sizeof(uint32_t) +
          (setup_floats_.size() + block_floats_.size()) * sizeof(float) + raw_.size() + kept_.size();
 }

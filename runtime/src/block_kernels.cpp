@@ -87,11 +87,11 @@ struct Scalar {
   static void split(const BlockBytes&, Words w, const Split& s, I q[3]) {
     q[0] = uint32_t(w), q[1] = uint32_t(w >> s.p1), q[2] = uint32_t(w >> s.p2);
   }
-  static void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, uint32_t rotations, uint32_t lanes, F x,
-                      F y, F z, F w) {
+  static void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, const uint32_t* rotation, uint32_t lanes,
+                      F x, F y, F z, F w) {
     if (l >= lanes) return;
     const float v[4] = {x, y, z, w};
-    std::memcpy(pose + offset[l], v, l < rotations ? 16 : 12);
+    std::memcpy(pose + offset[l], v, rotation[l] ? 16 : 12);
   }
 };
 
@@ -192,13 +192,13 @@ struct Sse2 {
                                int32_t(word_at(p, size, x[2])), int32_t(word_at(p, size, x[3])));
     return _mm_and_si128(w, mask);
   }
-  static void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, uint32_t rotations, uint32_t lanes, F x,
-                      F y, F z, F w) {
+  static void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, const uint32_t* rotation, uint32_t lanes,
+                      F x, F y, F z, F w) {
     _MM_TRANSPOSE4_PS(x, y, z, w);
     const F q[4] = {x, y, z, w};
     for (uint32_t i = 0; i < 4 && l + i < lanes; ++i) {
       float* dst = reinterpret_cast<float*>(pose + offset[l + i]);
-      if (l + i < rotations) {
+      if (rotation[l + i]) {
         _mm_storeu_ps(dst, q[i]);
       } else {
         _mm_storel_pi(reinterpret_cast<__m64*>(dst), q[i]);
@@ -219,21 +219,21 @@ void decode_group_raw(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g,
 
 void seek_group_raw(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t g, uint32_t fa,
                     uint32_t fb) {
-  seek_groups<ScalarRaw>(bytes, blk, args, g, 1, fa, fb);
+  seek_groups<ScalarRaw, false>(bytes, nullptr, blk, args, g, 1, fa, fb);
 }
 
 void seek_lane(const BlockBytes& bytes, const LaneBlock& blk, uint32_t lane, uint32_t fa, uint32_t fb, float alpha,
-               uint32_t rotations, float out[4]) {
-  const LaneState<ScalarRaw> st = lane_state<ScalarRaw>(blk, lane);
+               const uint32_t* rotation, float out[4]) {
+  const LaneState<ScalarRaw> st = lane_state<ScalarRaw>(nullptr, blk, lane);
   const uint32_t pos = frame_bit(st, fa);
   float a[4], b[4];
   frame_value(bytes, st, pos, a);
   frame_value(bytes, st, fb == fa ? pos : pos + st.stride, b);
-  blend<ScalarRaw>(a, b, alpha, lane, rotations, out);
+  blend<ScalarRaw>(a, b, alpha, lane, rotation, out);
 }
 
-void sample_lane(const float* a, const float* b, float alpha, uint32_t lane, uint32_t rotations, float out[4]) {
-  const SampleArgs args{a, b, alpha, 0, lane + 1, rotations, nullptr, nullptr};
+void sample_lane(const float* a, const float* b, float alpha, uint32_t lane, const uint32_t* rotation, float out[4]) {
+  const SampleArgs args{a, b, alpha, 0, lane + 1, rotation, nullptr, nullptr};
   blend_lanes<Scalar>(args, lane, out);
 }
 

@@ -26,13 +26,15 @@ struct LaneSetup {
   const float* clip_ext[4];
 };
 
-// Per lane, for one block: parse() writes all but start, which follows from every lane's stride in file order.
+// Per lane, for one block: Kernels::parse writes the words but start, which follows from every lane's stride
+// in file order, and Kernels::affines (or Kernels::seek) the offsets and scales.
 struct LaneBlock {
   uint32_t* rate;       // 4-bit rate index
   uint32_t* dropped;    // rebuilt component: 0..3, 3 (w) for translations and scales
   uint32_t* stride;     // bits per frame
   uint32_t* prefix[2];  // bit offsets of stored components 1 and 2 within a frame
   uint32_t* mask[3];    // (1 << bits) - 1 per stored component; ~0 for raw float32
+  uint32_t* record[2];  // the 6-byte range record as two words: bytes 0-3 and 2-5
   float* offset[3];     // value = offset + scale * q
   float* scale[3];
   uint32_t* start;      // first sample bit
@@ -49,22 +51,28 @@ struct SampleArgs {
   const float* a;            // frame_a's rows in its block buffer
   const float* b;            // frame_b's rows
   float alpha;               // pose = lerp(a, b, alpha)
-  uint32_t groups, lanes, rotations;
+  uint32_t groups, lanes;
+  const uint32_t* rotation;  // per lane, padded to a multiple of 16: ~0 for rotations (nlerp), 0 for vectors (lerp)
   const uint32_t* offset;    // per lane: byte offset of its quaternion or vector in the pose
   std::byte* pose;
 };
 
 struct Kernels {
-  // Reads every group's rates, dropped components and ranges into block.
+  // Pass 1 of a block header parse: every group's rates, dropped components and range records, each
+  // component's bits and each lane's stride (block.raw too).
   void (*parse)(const BlockBytes& bytes, const LaneSetup& setup, const LaneBlock& block, uint32_t groups);
-  // Decodes frames [f0, f1) of every group into rows (a block buffer).
+  // Pass 2: every lane's offsets and scales, from pass 1's fields.
+  void (*affines)(const LaneSetup& setup, const LaneBlock& block, uint32_t groups);
+  // Decodes frames [f0, f1) of every group of a parsed block into rows (a block buffer).
   void (*decode)(const BlockBytes& bytes, const LaneBlock& block, uint32_t groups, uint32_t f0, uint32_t f1,
                  float* rows);
   // Blends and writes every lane's value into the pose.
   void (*sample)(const SampleArgs& args);
-  // Decodes frames fa and fb (fb is fa or fa + 1) of a parsed block and blends them straight into the pose;
-  // args.a and args.b are unused.
-  void (*seek)(const BlockBytes& bytes, const LaneBlock& block, const SampleArgs& args, uint32_t fa, uint32_t fb);
+  // Decodes frames fa and fb (fb is fa or fa + 1) of a block and blends them straight into the pose; args.a and
+  // args.b are unused. The block has had pass 1 and its starts, and pass 2 too when `parsed`; if not, pass 2
+  // is done on the way (and stored).
+  void (*seek)(const BlockBytes& bytes, const LaneSetup& setup, const LaneBlock& block, const SampleArgs& args,
+               uint32_t fa, uint32_t fb, bool parsed);
 };
 
 const Kernels& kernels(Isa isa);
@@ -78,12 +86,12 @@ void decode_group_raw(const BlockBytes& bytes, const LaneBlock& block, uint32_t 
 void seek_group_raw(const BlockBytes& bytes, const LaneBlock& block, const SampleArgs& args, uint32_t g, uint32_t fa,
                     uint32_t fb);
 // One lane of Kernels::seek, for single-joint seeks: its value (4 floats, w unused for vectors) at frames fa
-// and fb blended by alpha; lanes below `rotations` hold rotations.
+// and fb blended by alpha; rotation is SampleArgs::rotation.
 void seek_lane(const BlockBytes& bytes, const LaneBlock& block, uint32_t lane, uint32_t fa, uint32_t fb, float alpha,
-               uint32_t rotations, float out[4]);
+               const uint32_t* rotation, float out[4]);
 
 // One lane's blended value (4 floats; w unused for vectors), for single-joint sampling: a and b are the rows
-// of frame_a and frame_b; lanes below `rotations` hold rotations.
-void sample_lane(const float* a, const float* b, float alpha, uint32_t lane, uint32_t rotations, float out[4]);
+// of frame_a and frame_b; rotation is SampleArgs::rotation.
+void sample_lane(const float* a, const float* b, float alpha, uint32_t lane, const uint32_t* rotation, float out[4]);
 
 }  // namespace animz::kernels

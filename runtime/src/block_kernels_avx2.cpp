@@ -113,8 +113,8 @@ struct Avx2 {
     const I word = gather(p, byte);
     return _mm256_and_si256(_mm256_srlv_epi32(word, _mm256_sub_epi32(pos, _mm256_slli_epi32(byte, 3))), mask);
   }
-  AVX2 void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, uint32_t rotations, uint32_t lanes, F x, F y,
-                    F z, F w) {
+  AVX2 void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, const uint32_t* rotation, uint32_t lanes, F x,
+                    F y, F z, F w) {
     // Transposed in 128-bit halves: q[i] holds lane i in its low half and lane i + 4 in its high half.
     const F xy0 = _mm256_unpacklo_ps(x, y), xy1 = _mm256_unpackhi_ps(x, y);
     const F zw0 = _mm256_unpacklo_ps(z, w), zw1 = _mm256_unpackhi_ps(z, w);
@@ -123,7 +123,7 @@ struct Avx2 {
     for (uint32_t i = 0; i < 8 && l + i < lanes; ++i) {
       const __m128 v = i < 4 ? _mm256_castps256_ps128(q[i]) : _mm256_extractf128_ps(q[i - 4], 1);
       float* dst = reinterpret_cast<float*>(pose + offset[l + i]);
-      if (l + i < rotations) {
+      if (rotation[l + i]) {
         _mm_storeu_ps(dst, v);
       } else {
         _mm_storel_pi(reinterpret_cast<__m64*>(dst), v);

@@ -53,15 +53,15 @@ struct Access {
   }
 
   static float value(const BlockBuffer& buf, uint32_t track, uint32_t c, uint32_t f) {
-    if (track >= buf.lane_of_track_.size() || c > 3 || f >= buf.frames_) return 0.0f;
-    return buf.rows()[lanes::at(buf.groups_, buf.lane_of_track_[track], c, f)];
+    if (track >= buf.tracks_ || c > 3 || f >= buf.frames_) return 0.0f;
+    return buf.rows()[lanes::at(buf.groups_, track, c, f)];
   }
 
   static Status block_rates(Decoder& d, uint32_t b, std::span<const std::byte> bytes, std::span<uint8_t> rates) {
     if (rates.size() != d.track_count_) return Status::BadArgument;
     if (Status s = d.parse(b, bytes); s != Status::Ok) return s;
     const uint32_t* rate = d.lane_block().rate;
-    for (uint32_t i = 0; i < rates.size(); ++i) rates[i] = uint8_t(rate[d.lane_of_track_[i]]);
+    for (uint32_t i = 0; i < rates.size(); ++i) rates[i] = uint8_t(rate[i]);
     return Status::Ok;
   }
 };

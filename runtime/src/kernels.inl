@@ -80,47 +80,47 @@ struct Pair {
     O::split(bytes, w.b, s.b, qb);
     for (uint32_t k = 0; k < 3; ++k) q[k] = {qa[k], qb[k]};
   }
-  ANIMZ_TARGET static void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, uint32_t rotations,
+  ANIMZ_TARGET static void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, const uint32_t* rotation,
                                    uint32_t lanes, F x, F y, F z, F w) {
-    O::scatter(pose, offset, l, rotations, lanes, x.a, y.a, z.a, w.a);
-    O::scatter(pose, offset, l + O::W, rotations, lanes, x.b, y.b, z.b, w.b);
+    O::scatter(pose, offset, l, rotation, lanes, x.a, y.a, z.a, w.a);
+    O::scatter(pose, offset, l + O::W, rotation, lanes, x.b, y.b, z.b, w.b);
   }
 };
 
-// Lanes [l, l + O::W) of the block header: rates, dropped component, ranges, bits and affines. Returns whether
-// one of them stores raw float32 samples.
+// A block header is parsed in two passes over the lanes, each a short chain of operations per lane vector whose
+// iterations are independent, so the CPU overlaps them (one pass doing it all is one long chain per vector, with
+// more live values than registers). The first pass gives what the lanes' first sample bits follow from (the
+// decoder sums them in file order), the second each component's affine.
+
+// Stored component k of lanes [l, l + O::W) is clip range component k + 1 once past the dropped one. (A function,
+// not a lambda: a lambda would not be compiled for ANIMZ_TARGET.)
 template <class O>
-ANIMZ_TARGET inline bool parse_lanes(const BlockBytes& bytes, const LaneSetup& s, const LaneBlock& blk, uint32_t l) {
+ANIMZ_TARGET inline typename O::F clip_range(const float* const* table, uint32_t l, uint32_t k, typename O::I dropped) {
+  return O::blendf(O::loadf(table[k] + l), O::loadf(table[k + 1] + l), O::cmpgti(O::seti(k + 1), dropped));
+}
+
+// Pass 1, lanes [l, l + O::W): rate, dropped component and range record (as two overlapping little-endian
+// words, bytes 0-3 and 2-5), and from them each component's bits (as its mask), their offsets in a frame and the
+// frame's stride. Returns whether one of the lanes stores raw float32 samples.
+template <class O>
+ANIMZ_TARGET inline bool parse_bits(const BlockBytes& bytes, const LaneSetup& s, const LaneBlock& blk, uint32_t l) {
   using F = typename O::F;
   using I = typename O::I;
   const uint8_t* p = bytes.data;
   const uint32_t size = bytes.size;
-  const I valid = O::loadi(s.valid + l);
-  const I rate = O::andi(O::extract(p, size, O::loadi(s.rate_bit + l), O::seti(15)), valid);
+  const I rate = O::andi(O::extract(p, size, O::loadi(s.rate_bit + l), O::seti(15)), O::loadi(s.valid + l));
   const I dropped = O::blendi(O::seti(3), O::extract(p, size, O::loadi(s.drop_bit + l), O::seti(3)),
                               O::loadi(s.drop_mask + l));
-  // The 6-byte range record as two overlapping little-endian words: bytes 0-3 and 2-5.
   const I rec = O::loadi(s.record_bit + l);
   const I lo = O::extract(p, size, rec, O::seti(~0u)), hi = O::extract(p, size, O::addi(rec, O::seti(16)), O::seti(~0u));
-  const I byte = O::seti(0xff);
-  const I min_q[3] = {O::andi(lo, byte), O::andi(O::template srli<16>(lo), byte), O::andi(O::template srli<16>(hi), byte)};
-  const I ext_q[3] = {O::andi(O::template srli<8>(lo), byte), O::template srli<24>(lo), O::template srli<24>(hi)};
-  const I word[3] = {O::andi(lo, O::seti(0xffff)), O::template srli<16>(lo), O::template srli<16>(hi)};
-
+  const I ext_q[3] = {O::andi(O::template srli<8>(lo), O::seti(0xff)), O::template srli<24>(lo), O::template srli<24>(hi)};
   const I is_constant = O::cmpeqi(rate, O::seti(format::kRateConstant));
   const I is_raw = O::cmpeqi(rate, O::seti(format::kRateFloat));
   const I top = O::addi(rate, O::seti(2));  // kBitRates[r] = r + 2 for the quantised rates 1..14
-  const F inv255 = O::setf(detail::kInv255), zero = O::setf(0.0f);
-  F cmin[3], cext[3], bmin[3], bext[3], width[3];
-  for (uint32_t k = 0; k < 3; ++k) {
-    // Stored component k is clip range component k + 1 once past the dropped one.
-    const I next = O::cmpgti(O::seti(k + 1), dropped);
-    cmin[k] = O::blendf(O::loadf(s.clip_min[k] + l), O::loadf(s.clip_min[k + 1] + l), next);
-    cext[k] = O::blendf(O::loadf(s.clip_ext[k] + l), O::loadf(s.clip_ext[k + 1] + l), next);
-    bmin[k] = O::mul(O::cvtf(min_q[k]), inv255);
-    bext[k] = O::mul(O::cvtf(ext_q[k]), inv255);
-    width[k] = O::mul(cext[k], bext[k]);
-  }
+  const F zero = O::setf(0.0f);
+  F width[3];
+  for (uint32_t k = 0; k < 3; ++k)
+    width[k] = O::mul(clip_range<O>(s.clip_ext, l, k, dropped), O::mul(O::cvtf(ext_q[k]), O::setf(detail::kInv255)));
   // detail::component_bits, lane-wise.
   const I widest = O::casti(O::maxf(width[0], O::maxf(width[1], width[2])));
   const I mantissa = O::seti(0x7fffffu);
@@ -132,34 +132,61 @@ ANIMZ_TARGET inline bool parse_lanes(const BlockBytes& bytes, const LaneSetup& s
     I bits = O::maxi(O::subi(top, O::maxi(shift, O::seti(0))), O::seti(0));
     bits = O::andi(bits, O::cmpgtf(width[k], zero));
     bits = O::blendi(O::blendi(bits, O::seti(0), is_constant), O::seti(32), is_raw);
-    // detail::block_affine and detail::constant_affine.
-    const I no_bits = O::cmpeqi(bits, O::seti(0));
-    F offset = O::add(cmin[k], O::mul(cext[k], bmin[k]));
-    // Components with no bits sit mid-range, and constant tracks hold a 16-bit value: most lanes have
-    // neither, so each is computed only when some lane needs it.
-    if (O::any(no_bits)) {
-      const F middle = O::add(cmin[k], O::mul(cext[k], O::add(bmin[k], O::mul(bext[k], O::setf(0.5f)))));
-      offset = O::blendf(offset, middle, no_bits);
-      if (O::any(is_constant)) {
-        const F constant = O::add(cmin[k], O::mul(O::mul(cext[k], O::setf(detail::kInv65535)), O::cvtf(word[k])));
-        offset = O::blendf(offset, constant, is_constant);
-      }
-    }
-    // 1 / (2^bits - 1) divided out: the same correctly rounded quotient as detail::kInverseLevels. The
-    // divisor is kept non-zero so that no lane raises a division-by-zero exception an engine may trap.
-    const I mask = O::masks(bits);
-    const F levels = O::cvtf(O::blendi(mask, O::seti(1), no_bits));
-    const F scale = O::mul(O::mul(cext[k], bext[k]), O::div(O::setf(1.0f), levels));
-    O::storef(blk.offset[k] + l, offset);
-    O::storef(blk.scale[k] + l, O::blendf(scale, zero, no_bits));
-    O::storei(blk.mask[k] + l, mask);
+    O::storei(blk.mask[k] + l, O::masks(bits));
     if (k < 2) O::storei(blk.prefix[k] + l, O::addi(stride, bits));
     stride = O::addi(stride, bits);
   }
   O::storei(blk.rate + l, rate);
   O::storei(blk.dropped + l, dropped);
+  O::storei(blk.record[0] + l, lo);
+  O::storei(blk.record[1] + l, hi);
   O::storei(blk.stride + l, stride);
   return O::any(is_raw);
+}
+
+// Pass 2, lanes [l, l + O::W): each component's affine, value = offset + scale * q, from pass 1's fields
+// (detail::block_affine and detail::constant_affine).
+template <class O>
+ANIMZ_TARGET inline void lane_affines(const LaneSetup& s, const LaneBlock& blk, uint32_t l, typename O::F offset[3],
+                                      typename O::F scale[3]) {
+  using F = typename O::F;
+  using I = typename O::I;
+  const I dropped = O::loadi(blk.dropped + l);
+  const I lo = O::loadi(blk.record[0] + l), hi = O::loadi(blk.record[1] + l);
+  const I byte = O::seti(0xff);
+  const I min_q[3] = {O::andi(lo, byte), O::andi(O::template srli<16>(lo), byte), O::andi(O::template srli<16>(hi), byte)};
+  const I ext_q[3] = {O::andi(O::template srli<8>(lo), byte), O::template srli<24>(lo), O::template srli<24>(hi)};
+  const I is_constant = O::cmpeqi(O::loadi(blk.rate + l), O::seti(format::kRateConstant));
+  const F inv255 = O::setf(detail::kInv255), zero = O::setf(0.0f);
+  for (uint32_t k = 0; k < 3; ++k) {
+    const F cmin = clip_range<O>(s.clip_min, l, k, dropped), cext = clip_range<O>(s.clip_ext, l, k, dropped);
+    const F bmin = O::mul(O::cvtf(min_q[k]), inv255), bext = O::mul(O::cvtf(ext_q[k]), inv255);
+    const I mask = O::loadi(blk.mask[k] + l);
+    const I no_bits = O::cmpeqi(mask, O::seti(0));
+    F off = O::add(cmin, O::mul(cext, bmin));
+    // Components with no bits sit mid-range, and constant tracks hold a 16-bit value: most lanes have
+    // neither, so each is computed only when some lane needs it.
+    if (O::any(no_bits)) {
+      const F middle = O::add(cmin, O::mul(cext, O::add(bmin, O::mul(bext, O::setf(0.5f)))));
+      off = O::blendf(off, middle, no_bits);
+      if (O::any(is_constant)) {
+        const I word = k == 0 ? O::andi(lo, O::seti(0xffff)) : O::template srli<16>(k == 1 ? lo : hi);
+        const F constant = O::add(cmin, O::mul(O::mul(cext, O::setf(detail::kInv65535)), O::cvtf(word)));
+        off = O::blendf(off, constant, is_constant);
+      }
+    }
+    // 1 / (2^bits - 1) divided out: the same correctly rounded quotient as detail::kInverseLevels. The
+    // divisor is kept non-zero so that no lane raises a division-by-zero exception an engine may trap.
+    const F levels = O::cvtf(O::blendi(mask, O::seti(1), no_bits));
+    offset[k] = off;
+    scale[k] = O::blendf(O::mul(O::mul(cext, bext), O::div(O::setf(1.0f), levels)), zero, no_bits);
+  }
+}
+
+template <class O>
+ANIMZ_TARGET inline void store_affines(const LaneBlock& blk, uint32_t l, const typename O::F offset[3],
+                                       const typename O::F scale[3]) {
+  for (uint32_t k = 0; k < 3; ++k) O::storef(blk.offset[k] + l, offset[k]), O::storef(blk.scale[k] + l, scale[k]);
 }
 
 // What decoding lanes [l, l + O::W) of a parsed block needs, loaded once for all the frames it decodes.
@@ -171,16 +198,19 @@ struct LaneState {
   typename O::I d0, d1, d2, d3, d01;  // dropped component 0, 1, 2, 3, and 0 or 1
 };
 
-template <class O>
-ANIMZ_TARGET inline LaneState<O> lane_state(const LaneBlock& blk, uint32_t l) {
+// From the tables, or with kParse computing the affines (pass 2 of the header parse) on the way and storing them.
+template <class O, bool kParse = false>
+ANIMZ_TARGET inline LaneState<O> lane_state(const LaneSetup* setup, const LaneBlock& blk, uint32_t l) {
   LaneState<O> st;
   st.split = O::split_setup(O::loadi(blk.prefix[0] + l), O::loadi(blk.prefix[1] + l));
   st.stride = O::loadi(blk.stride + l);
   st.start = O::loadi(blk.start + l);
-  for (uint32_t k = 0; k < 3; ++k) {
-    st.mask[k] = O::loadi(blk.mask[k] + l);
-    st.offset[k] = O::loadf(blk.offset[k] + l);
-    st.scale[k] = O::loadf(blk.scale[k] + l);
+  for (uint32_t k = 0; k < 3; ++k) st.mask[k] = O::loadi(blk.mask[k] + l);
+  if constexpr (kParse) {
+    lane_affines<O>(*setup, blk, l, st.offset, st.scale);
+    store_affines<O>(blk, l, st.offset, st.scale);
+  } else {
+    for (uint32_t k = 0; k < 3; ++k) st.offset[k] = O::loadf(blk.offset[k] + l), st.scale[k] = O::loadf(blk.scale[k] + l);
   }
   const typename O::I dropped = O::loadi(blk.dropped + l);
   st.d0 = O::cmpeqi(dropped, O::seti(0)), st.d1 = O::cmpeqi(dropped, O::seti(1));
@@ -225,7 +255,7 @@ ANIMZ_TARGET inline void frame_value(const BlockBytes& bytes, const LaneState<O>
 template <class O>
 ANIMZ_TARGET inline void decode_lanes(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g, uint32_t groups,
                                       uint32_t sub, uint32_t f0, uint32_t f1, float* rows) {
-  const LaneState<O> st = lane_state<O>(blk, g * lanes::kWidth + sub);
+  const LaneState<O> st = lane_state<O>(nullptr, blk, g * lanes::kWidth + sub);
   typename O::I pos = frame_bit(st, f0);
   float* row = rows + (size_t(f0) * groups + g) * lanes::kRowFloats + sub;
   for (uint32_t f = f0; f < f1; ++f, row += size_t(groups) * lanes::kRowFloats) {
@@ -246,10 +276,10 @@ ANIMZ_TARGET void decode_group(const BlockBytes& bytes, const LaneBlock& blk, ui
 // lerp for vectors (w unused).
 template <class O>
 ANIMZ_TARGET inline void blend(const typename O::F a[4], const typename O::F b_in[4], float t, uint32_t l,
-                               uint32_t rotations, typename O::F out[4]) {
+                               const uint32_t* rotation_mask, typename O::F out[4]) {
   using F = typename O::F;
   using I = typename O::I;
-  const I rotation = O::cmpgti(O::seti(rotations), O::addi(O::iota(), O::seti(l)));
+  const I rotation = O::loadi(rotation_mask + l);
   const F dot = O::add(O::add(O::add(O::mul(a[0], b_in[0]), O::mul(a[1], b_in[1])), O::mul(a[2], b_in[2])), O::mul(a[3], b_in[3]));
   const F one = O::setf(1.0f), alpha = O::setf(t);
   const F sign = O::blendf(one, O::setf(-1.0f), O::andi(rotation, O::cmpgtf(O::setf(0.0f), dot)));
@@ -266,17 +296,27 @@ ANIMZ_TARGET inline void blend_lanes(const SampleArgs& args, uint32_t l, typenam
   const size_t at = size_t(l / lanes::kWidth) * lanes::kRowFloats + l % lanes::kWidth;
   typename O::F a[4], b[4];
   for (uint32_t c = 0; c < 4; ++c) a[c] = O::loadf(args.a + at + c * lanes::kWidth), b[c] = O::loadf(args.b + at + c * lanes::kWidth);
-  blend<O>(a, b, args.alpha, l, args.rotations, out);
+  blend<O>(a, b, args.alpha, l, args.rotation, out);
 }
 
-// The lane tables hold a multiple of 16 lanes (lanes::kParseWidth), so a pair may run past the last group.
+// Pass 1 over every lane. The lane tables hold a multiple of 16 lanes (lanes::kParseWidth), so vectors may run
+// past the last group.
 template <class O>
 ANIMZ_TARGET void parse_all(const BlockBytes& bytes, const LaneSetup& setup, const LaneBlock& blk, uint32_t groups) {
-  using P = Pair<O>;
   for (uint32_t g = 0; g < groups; ++g) blk.raw[g] = 0;
-  for (uint32_t l = 0; l < groups * lanes::kWidth; l += P::W) {
-    if (!parse_lanes<P>(bytes, setup, blk, l)) continue;
-    for (uint32_t g = l / lanes::kWidth; g < groups && g * lanes::kWidth < l + P::W; ++g) blk.raw[g] = 1;
+  for (uint32_t l = 0; l < groups * lanes::kWidth; l += O::W) {
+    if (!parse_bits<O>(bytes, setup, blk, l)) continue;
+    for (uint32_t g = l / lanes::kWidth; g < groups && g * lanes::kWidth < l + O::W; ++g) blk.raw[g] = 1;
+  }
+}
+
+// Pass 2 over every lane, into the tables.
+template <class O>
+ANIMZ_TARGET void affines_all(const LaneSetup& setup, const LaneBlock& blk, uint32_t groups) {
+  for (uint32_t l = 0; l < groups * lanes::kWidth; l += O::W) {
+    typename O::F offset[3], scale[3];
+    lane_affines<O>(setup, blk, l, offset, scale);
+    store_affines<O>(blk, l, offset, scale);
   }
 }
 
@@ -292,40 +332,56 @@ ANIMZ_TARGET void decode_all(const BlockBytes& bytes, const LaneBlock& blk, uint
 }
 
 // Groups [g, g + count) of a pose straight from a parsed block's frames fa and fb (fb is fa or fa + 1), with
-// no block buffer between.
-template <class O>
-ANIMZ_TARGET void seek_groups(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t g,
-                              uint32_t count, uint32_t fa, uint32_t fb) {
+// no block buffer between; with kParse the block has had pass 1 of its parse only, and pass 2 is done here.
+template <class O, bool kParse>
+ANIMZ_TARGET void seek_groups(const BlockBytes& bytes, const LaneSetup* setup, const LaneBlock& blk, const SampleArgs& args,
+                              uint32_t g, uint32_t count, uint32_t fa, uint32_t fb) {
   for (uint32_t sub = 0; sub < count * lanes::kWidth; sub += O::W) {
     const uint32_t l = g * lanes::kWidth + sub;
     if (l >= args.lanes) return;
-    const LaneState<O> st = lane_state<O>(blk, l);
+    const LaneState<O> st = lane_state<O, kParse>(setup, blk, l);
     const typename O::I pos = frame_bit(st, fa);
     typename O::F a[4], b[4], v[4];
     frame_value(bytes, st, pos, a);
     frame_value(bytes, st, fb == fa ? pos : O::addi(pos, st.stride), b);
-    blend<O>(a, b, args.alpha, l, args.rotations, v);
-    O::scatter(args.pose, args.offset, l, args.rotations, args.lanes, v[0], v[1], v[2], v[3]);
+    blend<O>(a, b, args.alpha, l, args.rotation, v);
+    O::scatter(args.pose, args.offset, l, args.rotation, args.lanes, v[0], v[1], v[2], v[3]);
   }
 }
 
 // Two groups at a time where neither holds raw lanes: a seek is one long chain of dependent operations per
 // group, and interleaving two lets the CPU overlap them.
-template <class O>
-ANIMZ_TARGET void seek_all(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t fa,
-                           uint32_t fb) {
+template <class O, bool kParse>
+ANIMZ_TARGET void seek_all(const BlockBytes& bytes, const LaneSetup* setup, const LaneBlock& blk, const SampleArgs& args,
+                           uint32_t fa, uint32_t fb) {
   for (uint32_t g = 0; g < args.groups;) {
     if (blk.raw[g]) {
+      if constexpr (kParse) {
+        for (uint32_t sub = 0; sub < lanes::kWidth; sub += O::W) {
+          typename O::F offset[3], scale[3];
+          lane_affines<O>(*setup, blk, g * lanes::kWidth + sub, offset, scale);
+          store_affines<O>(blk, g * lanes::kWidth + sub, offset, scale);
+        }
+      }
       seek_group_raw(bytes, blk, args, g, fa, fb);
       ++g;
     } else if (g + 1 < args.groups && !blk.raw[g + 1]) {
-      seek_groups<Pair<O>>(bytes, blk, args, g, 2, fa, fb);
+      seek_groups<Pair<O>, kParse>(bytes, setup, blk, args, g, 2, fa, fb);
       g += 2;
     } else {
-      seek_groups<O>(bytes, blk, args, g, 1, fa, fb);
+      seek_groups<O, kParse>(bytes, setup, blk, args, g, 1, fa, fb);
       ++g;
     }
   }
+}
+
+template <class O>
+ANIMZ_TARGET void seek_stored(const BlockBytes& bytes, const LaneSetup& setup, const LaneBlock& blk, const SampleArgs& args,
+                              uint32_t fa, uint32_t fb, bool parsed) {
+  if (parsed)
+    seek_all<O, false>(bytes, &setup, blk, args, fa, fb);
+  else
+    seek_all<O, true>(bytes, &setup, blk, args, fa, fb);
 }
 
 template <class O>
@@ -333,12 +389,12 @@ ANIMZ_TARGET void sample_all(const SampleArgs& a) {
   for (uint32_t l = 0; l < a.lanes; l += O::W) {
     typename O::F v[4];
     blend_lanes<O>(a, l, v);
-    O::scatter(a.pose, a.offset, l, a.rotations, a.lanes, v[0], v[1], v[2], v[3]);
+    O::scatter(a.pose, a.offset, l, a.rotation, a.lanes, v[0], v[1], v[2], v[3]);
   }
 }
 
 template <class O>
-constexpr Kernels kernel_set{&parse_all<O>, &decode_all<O>, &sample_all<O>, &seek_all<O>};
+constexpr Kernels kernel_set{&parse_all<O>, &affines_all<O>, &decode_all<O>, &sample_all<O>, &seek_stored<O>};
 
 }  // namespace
 }  // namespace animz::kernels

@@ -94,13 +94,13 @@ Status Sampler::init(const ClipView& clip, std::span<const Transform> rest_pose,
   lanes::Layout l;
   if (Status s = lanes::layout(clip, l); s != Status::Ok) return s;
   lanes_ = l.lanes;
-  rotations_ = l.rotations;
+  rotation_ = std::move(l.rotation);
   groups_ = l.groups;
   block_frames_ = clip.block_frames();
   offsets_.assign(l.lanes, 0);
   joint_lanes_.assign(size_t(n) * 3, lanes::kNoTrack);
   for (uint32_t lane = 0; lane < l.lanes; ++lane) {
-    const inspect::AnimatedTrack& t = l.tracks[l.track_of_lane[lane]];
+    const inspect::AnimatedTrack& t = l.tracks[lane];
     offsets_[lane] = uint32_t(t.joint * sizeof(Transform) + kSubOffset[t.sub_track]);
     joint_lanes_[size_t(t.joint) * 3 + t.sub_track] = lane;
   }
@@ -169,7 +169,7 @@ void Sampler::blend(uint32_t frame_a, uint32_t frame_b, float alpha, const Block
   write_base(out);
   if (lanes_ == 0) return;
   const kernels::SampleArgs args{a.row(frame_a - a.first_frame()), b.row(frame_b - b.first_frame()), alpha,
-                                 groups_, lanes_, rotations_, offsets_.data(),
+                                 groups_, lanes_, rotation_.data(), offsets_.data(),
                                  reinterpret_cast<std::byte*>(out.data())};
   kernels::kernels(isa_).sample(args);
 }
@@ -193,7 +193,7 @@ void write_lane(uint32_t sub_track, const float v[4], Transform& out) {
 }  // namespace
 
 Status Sampler::parse(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p,
-                      uint32_t& fa, uint32_t& fb) const {
+                      uint32_t& fa, uint32_t& fb, bool affines) const {
   const ClipView& clip = decoder.clip_;
   if (decoder.track_count_ != lanes_ || decoder.groups_ != groups_ || clip.joint_count() != base_.size() ||
       b >= clip.block_count())
@@ -202,20 +202,22 @@ Status Sampler::parse(Decoder& decoder, uint32_t b, std::span<const std::byte> b
   if (p.frame_a < first || p.frame_b < p.frame_a || p.frame_b - p.frame_a > 1 || p.frame_b - first >= frames)
     return Status::BadArgument;
   fa = p.frame_a - first, fb = p.frame_b - first;
-  return decoder.parse(b, bytes);
+  return decoder.parse(b, bytes, affines);
 }
 
 Status Sampler::sample_block(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p,
                              std::span<Transform> out) const {
   if (out.size() != base_.size()) return Status::BadArgument;
   uint32_t fa = 0, fb = 0;
-  if (Status s = parse(decoder, b, bytes, p, fa, fb); s != Status::Ok) return s;
+  // Pass 2 of the header parse, the affines, is done by the seek kernel on the way, lane vector by lane vector.
+  if (Status s = parse(decoder, b, bytes, p, fa, fb, false); s != Status::Ok) return s;
   write_base(out);
   if (lanes_ == 0) return Status::Ok;
-  const kernels::SampleArgs args{nullptr, nullptr, p.alpha, groups_, lanes_, rotations_, offsets_.data(),
+  const kernels::SampleArgs args{nullptr, nullptr, p.alpha, groups_, lanes_, rotation_.data(), offsets_.data(),
                                  reinterpret_cast<std::byte*>(out.data())};
   kernels::kernels(isa_).seek({reinterpret_cast<const uint8_t*>(bytes.data()), uint32_t(bytes.size())},
-                              decoder.lane_block(), args, fa, fb);
+                              decoder.lane_setup(), decoder.lane_block(), args, fa, fb, decoder.affines_ready());
+  decoder.affines_ready_ = true;
   return Status::Ok;
 }
 
@@ -223,7 +225,7 @@ Status Sampler::sample_block_joint(Decoder& decoder, uint32_t b, std::span<const
                                    uint32_t joint, Transform& out) const {
   if (joint >= base_.size()) return Status::BadArgument;
   uint32_t fa = 0, fb = 0;
-  if (Status s = parse(decoder, b, bytes, p, fa, fb); s != Status::Ok) return s;
+  if (Status s = parse(decoder, b, bytes, p, fa, fb, true); s != Status::Ok) return s;
   write_base_joint(joint, out);
   const kernels::BlockBytes bb{reinterpret_cast<const uint8_t*>(bytes.data()), uint32_t(bytes.size())};
   const kernels::LaneBlock blk = decoder.lane_block();
@@ -231,7 +233,7 @@ Status Sampler::sample_block_joint(Decoder& decoder, uint32_t b, std::span<const
     const uint32_t lane = joint_lanes_[size_t(joint) * 3 + s];
     if (lane == lanes::kNoTrack) continue;
     float v[4];
-    kernels::seek_lane(bb, blk, lane, fa, fb, p.alpha, rotations_, v);
+    kernels::seek_lane(bb, blk, lane, fa, fb, p.alpha, rotation_.data(), v);
     write_lane(s, v, out);
   }
   return Status::Ok;
@@ -247,7 +249,7 @@ Status Sampler::sample_joint(const SamplePoint& p, const BlockBuffer& a, const B
     const uint32_t lane = joint_lanes_[size_t(joint) * 3 + s];
     if (lane == lanes::kNoTrack) continue;
     float v[4];
-    kernels::sample_lane(ra, rb, p.alpha, lane, rotations_, v);
+    kernels::sample_lane(ra, rb, p.alpha, lane, rotation_.data(), v);
     write_lane(s, v, out);
   }
   return Status::Ok;

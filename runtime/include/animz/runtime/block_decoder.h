@@ -12,21 +12,22 @@ namespace animz {
 
 namespace kernels {
 struct LaneBlock;
+struct LaneSetup;
 }
 namespace inspect {
 struct Access;
 }
 
-// The decoded frames of one block, laid out for SIMD sampling: animated sub-tracks are put in lanes
-// (rotations first, then translations, then scales, each in file order) grouped by 8, and each frame is a row
-// of groups, each group its 8 lanes' x values, then y, z and w (translations and scales leave w unused).
+// The decoded frames of one block, laid out for SIMD sampling: animated sub-tracks are put in lanes (in file
+// order) grouped by 8, and each frame is a row of groups, each group its 8 lanes' x values, then y, z and w
+// (translations and scales leave w unused).
 // docs/runtime.md draws it.
 class BlockBuffer {
  public:
   static constexpr uint32_t kNoBlock = 0xffffffffu;
 
   // Sizes the buffer for a clip: 32 bytes per frame of a block (ClipView::block_frames(), 16 by default) per
-  // group of 8 animated sub-tracks, plus a lane table. The only allocation; do it at setup.
+  // group of 8 animated sub-tracks. The only allocation; do it at setup.
   void reserve(const ClipView& clip);
   // Bytes reserve() allocates for a clip.
   static size_t bytes_for(const ClipView& clip);
@@ -50,11 +51,11 @@ class BlockBuffer {
            ((valid_ >> (clip_frame - first_frame())) & 1u);
   }
   // Animated sub-tracks and lane groups the buffer was reserved for.
-  uint32_t tracks() const { return uint32_t(lane_of_track_.size()); }
+  uint32_t tracks() const { return tracks_; }
   uint32_t groups() const { return groups_; }
   // All decoded values in the layout above: block_frames() rows of groups() x 32 floats. 64-byte aligned.
   std::span<const float> floats() const { return {rows(), size_t(groups_) * 32 * frames_}; }
-  size_t bytes() const { return data_.size() * sizeof(float) + lane_of_track_.size() * sizeof(uint32_t); }
+  size_t bytes() const { return data_.size() * sizeof(float); }
 
  private:
   friend class Decoder;
@@ -65,7 +66,7 @@ class BlockBuffer {
   const float* row(uint32_t f) const { return rows() + size_t(f) * groups_ * 32; }
 
   std::vector<float> data_;
-  std::vector<uint32_t> lane_of_track_;
+  uint32_t tracks_ = 0;
   uint32_t groups_ = 0;
   uint32_t frames_ = 1;
   uint32_t block_ = kNoBlock;
@@ -122,15 +123,16 @@ class Decoder {
  private:
   friend class Sampler;
   friend struct inspect::Access;  // inspect::block_rates
-  Status parse(uint32_t b, std::span<const std::byte> bytes);
-  // The per-lane state parse() fills.
+  Status parse(uint32_t b, std::span<const std::byte> bytes, bool affines = true);
+  // The per-lane state parse() fills, and the clip's that it reads.
   kernels::LaneBlock lane_block();
+  kernels::LaneSetup lane_setup() const;
+  bool affines_ready() const { return options_.keep_headers || affines_ready_; }
 
   ClipView clip_;
   DecoderOptions options_;
   Isa isa_ = Isa::Scalar;
   uint32_t track_count_ = 0;  // animated sub-tracks (lanes)
-  std::vector<uint32_t> lane_of_track_;
   uint32_t groups_ = 0;
   uint32_t header_bytes_ = 0;
   std::vector<uint8_t> verified_;
@@ -145,6 +147,7 @@ class Decoder {
   static constexpr uint32_t kNoParse = 0xffffffffu;
   uint32_t parsed_block_ = kNoParse;
   const uint8_t* parsed_data_ = nullptr;
+  bool affines_ready_ = false;  // the parsed block's offsets and scales are in the tables (parse pass 2)
 };
 
 }  // namespace animz

@@ -109,16 +109,17 @@ class Sampler {
   struct Run {
     uint32_t offset, size;
   };
-  // Parses block b for sample_block: the frames of p within it, or BadArgument.
+  // Parses block b for sample_block: the frames of p within it, or BadArgument. `affines`: as Decoder::parse.
   Status parse(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p, uint32_t& fa,
-               uint32_t& fb) const;
+               uint32_t& fb, bool affines) const;
 
   std::vector<Transform> base_;
   std::vector<uint32_t> offsets_;      // per lane: byte offset of its value in a pose
   std::vector<uint32_t> joint_lanes_;  // per joint: the lanes of its rotation, translation and scale, or ~0
   std::vector<Run> runs_;              // PoseWrite::Stored: the constant sub-tracks, merged where neighbours
   std::vector<uint8_t> joint_constants_;  // PoseWrite::Stored, per joint: bit s set when sub-track s is constant
-  uint32_t lanes_ = 0, rotations_ = 0, groups_ = 0, block_frames_ = 0;
+  std::vector<uint32_t> rotation_;     // per lane (padded to the kernels' tables): ~0 for rotations
+  uint32_t lanes_ = 0, groups_ = 0, block_frames_ = 0;
   Isa isa_ = Isa::Scalar;
   PoseWrite write_ = PoseWrite::All;
 };
