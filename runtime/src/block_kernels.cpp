@@ -87,6 +87,12 @@ struct Scalar {
   static void split(const BlockBytes&, Words w, const Split& s, I q[3]) {
     q[0] = uint32_t(w), q[1] = uint32_t(w >> s.p1), q[2] = uint32_t(w >> s.p2);
   }
+  static I fields(const uint8_t* p, uint32_t size, const uint32_t* bit, uint32_t l, I mask) {
+    return extract(p, size, bit[l], mask);
+  }
+  static void records(const BlockBytes& b, I pos, I& lo, I& hi) {
+    lo = word_at(b.data, b.size, pos), hi = word_at(b.data, b.size, pos + 16);
+  }
   static void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, const uint32_t* rotation, uint32_t lanes,
                       F x, F y, F z, F w) {
     if (l >= lanes) return;
@@ -191,6 +197,12 @@ struct Sse2 {
     const I w = _mm_setr_epi32(int32_t(word_at(p, size, x[0])), int32_t(word_at(p, size, x[1])),
                                int32_t(word_at(p, size, x[2])), int32_t(word_at(p, size, x[3])));
     return _mm_and_si128(w, mask);
+  }
+  static I fields(const uint8_t* p, uint32_t size, const uint32_t* bit, uint32_t l, I mask) {
+    return extract(p, size, loadi(bit + l), mask);
+  }
+  static void records(const BlockBytes& b, I pos, I& lo, I& hi) {
+    lo = extract(b.data, b.size, pos, seti(~0u)), hi = extract(b.data, b.size, addi(pos, seti(16)), seti(~0u));
   }
   static void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, const uint32_t* rotation, uint32_t lanes,
                       F x, F y, F z, F w) {

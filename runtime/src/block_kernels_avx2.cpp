@@ -113,6 +113,27 @@ struct Avx2 {
     const I word = gather(p, byte);
     return _mm256_and_si256(_mm256_srlv_epi32(word, _mm256_sub_epi32(pos, _mm256_slli_epi32(byte, 3))), mask);
   }
+  // Lanes' fields at bit positions bit[l..l+8) that all lie in the 32 bits from bit[l] (a lane vector's rates or
+  // dropped components, neighbours in the header): one load and variable shifts, where a gather would cost more.
+  AVX2 I fields(const uint8_t* p, uint32_t size, const uint32_t* bit, uint32_t l, I mask) {
+    const uint32_t base = bit[l];
+    const uint32_t byte = std::min(base >> 3, size - 4), shift = base - byte * 8;
+    uint32_t w;
+    std::memcpy(&w, p + byte, 4);
+    const I window = _mm256_srlv_epi32(_mm256_set1_epi32(int32_t(w)), _mm256_set1_epi32(int32_t(shift)));
+    return _mm256_and_si256(_mm256_srlv_epi32(window, _mm256_sub_epi32(loadi(bit + l), _mm256_set1_epi32(int32_t(base)))), mask);
+  }
+  // A 6-byte range record as two overlapping words, bytes 0-3 and 2-5, from each lane's 8 bytes (words()).
+  AVX2 void records(const BlockBytes& b, I pos, I& lo, I& hi) {
+    if (b.size < 8) {  // too small for 8-byte loads
+      lo = extract(b.data, b.size, pos, _mm256_set1_epi32(-1));
+      hi = extract(b.data, b.size, _mm256_add_epi32(pos, _mm256_set1_epi32(16)), _mm256_set1_epi32(-1));
+      return;
+    }
+    const Words w = words(b, pos);
+    lo = pack(w.lo, w.hi);
+    hi = pack(_mm256_srli_epi64(w.lo, 16), _mm256_srli_epi64(w.hi, 16));
+  }
   AVX2 void scatter(std::byte* pose, const uint32_t* offset, uint32_t l, const uint32_t* rotation, uint32_t lanes, F x,
                     F y, F z, F w) {
     // Transposed in 128-bit halves: q[i] holds lane i in its low half and lane i + 4 in its high half.

@@ -59,6 +59,13 @@ struct Pair {
   ANIMZ_TARGET static I extract(const uint8_t* p, uint32_t size, I pos, I mask) {
     return {O::extract(p, size, pos.a, mask.a), O::extract(p, size, pos.b, mask.b)};
   }
+  ANIMZ_TARGET static I fields(const uint8_t* p, uint32_t size, const uint32_t* bit, uint32_t l, I mask) {
+    return {O::fields(p, size, bit, l, mask.a), O::fields(p, size, bit, l + O::W, mask.b)};
+  }
+  ANIMZ_TARGET static void records(const BlockBytes& bytes, I pos, I& lo, I& hi) {
+    O::records(bytes, pos.a, lo.a, hi.a);
+    O::records(bytes, pos.b, lo.b, hi.b);
+  }
   // What frame decoding and blending use besides.
   static constexpr bool kReadsRaw = O::kReadsRaw;
   ANIMZ_TARGET static F sub(F x, F y) { return {O::sub(x.a, y.a), O::sub(x.b, y.b)}; }
@@ -108,11 +115,11 @@ ANIMZ_TARGET inline bool parse_bits(const BlockBytes& bytes, const LaneSetup& s,
   using I = typename O::I;
   const uint8_t* p = bytes.data;
   const uint32_t size = bytes.size;
-  const I rate = O::andi(O::extract(p, size, O::loadi(s.rate_bit + l), O::seti(15)), O::loadi(s.valid + l));
-  const I dropped = O::blendi(O::seti(3), O::extract(p, size, O::loadi(s.drop_bit + l), O::seti(3)),
-                              O::loadi(s.drop_mask + l));
-  const I rec = O::loadi(s.record_bit + l);
-  const I lo = O::extract(p, size, rec, O::seti(~0u)), hi = O::extract(p, size, O::addi(rec, O::seti(16)), O::seti(~0u));
+  // Lanes are in file order, so a vector's rates (and its dropped components) are neighbours in the header.
+  const I rate = O::andi(O::fields(p, size, s.rate_bit, l, O::seti(15)), O::loadi(s.valid + l));
+  const I dropped = O::blendi(O::seti(3), O::fields(p, size, s.drop_bit, l, O::seti(3)), O::loadi(s.drop_mask + l));
+  I lo, hi;
+  O::records(bytes, O::loadi(s.record_bit + l), lo, hi);
   const I ext_q[3] = {O::andi(O::template srli<8>(lo), O::seti(0xff)), O::template srli<24>(lo), O::template srli<24>(hi)};
   const I is_constant = O::cmpeqi(rate, O::seti(format::kRateConstant));
   const I is_raw = O::cmpeqi(rate, O::seti(format::kRateFloat));
