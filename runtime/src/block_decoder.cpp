@@ -125,6 +125,9 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
     // A rotation's dropped component sits at 2 bits per rotation after the rates, in file order. Every lane
     // holds the position of the next rotation's field, so that a lane vector's fields start at its first lane's.
     if (drop_largest) w[kDropBit * width] = n * kRateBits + rotations_before * 2;
+    // Records are 6 bytes apart in lane order, padding lanes too (their fields are masked off or meet zero clip
+    // ranges), so that a lane vector's records are one run of bytes.
+    w[kRecordBit * width] = (header_bytes_ + lane * kRangeRecordBytes) * 8;
     if (lane >= n) continue;
     const inspect::AnimatedTrack& t = l.tracks[lane];
     w[kRateBit * width] = lane * kRateBits;
@@ -132,7 +135,6 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
       w[kDropMask * width] = ~0u;
       ++rotations_before;
     }
-    w[kRecordBit * width] = (header_bytes_ + lane * kRangeRecordBytes) * 8;
     w[kValid * width] = ~0u;
     for (uint32_t c = 0; c < t.range_components; ++c)
       inspect::clip_range(clip, t.clip_range + c, setup_floats_[(2 * c) * width + lane], setup_floats_[(2 * c + 1) * width + lane]);

@@ -20,7 +20,7 @@ struct LaneSetup {
   const uint32_t* rate_bit;    // bit position of the lane's 4-bit rate in a block
   const uint32_t* drop_bit;    // bit position of its 2-bit dropped component
   const uint32_t* drop_mask;   // ~0 for rotations that drop their largest component; the others rebuild w
-  const uint32_t* record_bit;  // bit position of its 6-byte range record
+  const uint32_t* record_bit;  // bit position of its 6-byte range record: 48 bits apart from lane to lane
   const uint32_t* valid;       // ~0 for lanes that hold a track
   const float* clip_min[4];    // clip range per component (0 past the stored ones)
   const float* clip_ext[4];

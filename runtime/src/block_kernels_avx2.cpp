@@ -124,7 +124,30 @@ struct Avx2 {
     return _mm256_and_si256(_mm256_srlv_epi32(window, _mm256_sub_epi32(loadi(bit + l), _mm256_set1_epi32(int32_t(base)))), mask);
   }
   // A 6-byte range record as two overlapping words, bytes 0-3 and 2-5, from each lane's 8 bytes (words()).
+  // The records of 8 neighbouring lanes (LaneSetup::record_bit: 48 bytes from the first lane's) as two 16-byte
+  // halves per 128-bit lane, picked apart by byte shuffles; the other path where the 48 bytes run past the block.
   AVX2 void records(const BlockBytes& b, I pos, I& lo, I& hi) {
+    const uint32_t base = uint32_t(_mm256_cvtsi256_si32(pos)) >> 3;
+    if (b.size >= 48 && base <= b.size - 48) {
+      const uint8_t* q = b.data + base;
+      // a: bytes 0-15 | 24-39, c: bytes 8-23 | 32-47 of the 48: lanes 0-3 in the low half, 4-7 in the high.
+      const I a = _mm256_inserti128_si256(_mm256_castsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q))),
+                                          _mm_loadu_si128(reinterpret_cast<const __m128i*>(q + 24)), 1);
+      const I c = _mm256_inserti128_si256(_mm256_castsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q + 8))),
+                                          _mm_loadu_si128(reinterpret_cast<const __m128i*>(q + 32)), 1);
+      // Lane j's bytes 0-3 (lo) and 2-5 (hi) at 6j: lanes 0, 1 from a, lanes 2, 3 from c (8 bytes on); -1 zeroes.
+      const I lo_a = _mm256_setr_epi8(0, 1, 2, 3, 6, 7, 8, 9, -1, -1, -1, -1, -1, -1, -1, -1,
+                                      0, 1, 2, 3, 6, 7, 8, 9, -1, -1, -1, -1, -1, -1, -1, -1);
+      const I lo_c = _mm256_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, 4, 5, 6, 7, 10, 11, 12, 13,
+                                      -1, -1, -1, -1, -1, -1, -1, -1, 4, 5, 6, 7, 10, 11, 12, 13);
+      const I hi_a = _mm256_setr_epi8(2, 3, 4, 5, 8, 9, 10, 11, -1, -1, -1, -1, -1, -1, -1, -1,
+                                      2, 3, 4, 5, 8, 9, 10, 11, -1, -1, -1, -1, -1, -1, -1, -1);
+      const I hi_c = _mm256_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, 6, 7, 8, 9, 12, 13, 14, 15,
+                                      -1, -1, -1, -1, -1, -1, -1, -1, 6, 7, 8, 9, 12, 13, 14, 15);
+      lo = _mm256_or_si256(_mm256_shuffle_epi8(a, lo_a), _mm256_shuffle_epi8(c, lo_c));
+      hi = _mm256_or_si256(_mm256_shuffle_epi8(a, hi_a), _mm256_shuffle_epi8(c, hi_c));
+      return;
+    }
     if (b.size < 8) {  // too small for 8-byte loads
       lo = extract(b.data, b.size, pos, _mm256_set1_epi32(-1));
       hi = extract(b.data, b.size, _mm256_add_epi32(pos, _mm256_set1_epi32(16)), _mm256_set1_epi32(-1));
