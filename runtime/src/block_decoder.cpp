@@ -104,7 +104,6 @@ Status Decoder::init(const ClipView& clip, const DecoderOptions& options) {
   groups_ = l.groups;
   verified_.assign(clip.block_count(), 0);
   parsed_block_ = kNoParse;
-  affines_ready_ = false;
   const bool drop_largest = clip.flags() & kFlagDropLargest;
   uint64_t rotations = 0;
   for (uint32_t lane = 0; lane < n; ++lane) rotations += l.rotation[lane] & 1u;
@@ -159,8 +158,7 @@ kernels::LaneSetup Decoder::lane_setup() const {
 }
 
 // Reads block b's rates and ranges into the per-lane state, checking that every sample lies inside the block.
-// Without `affines`, only pass 1 (kernels::Kernels::parse) and the start bits: a seek does pass 2 on the way.
-Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes, bool affines) {
+Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes) {
   if (b >= clip_.block_count()) return Status::BadArgument;
   const BlockRange range = clip_.block_range(b);
   if (bytes.size() != range.size) return Status::BadArgument;
@@ -173,14 +171,11 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes, bool affines
   if (options_.keep_headers) {
     slot_ = b;
     if (kept_[b]) return Status::Ok;
-    affines = true;
-  } else if (b == parsed_block_ && p == parsed_data_) {
+  } else {
     // The same block from the same bytes again (scrubbing, a seek then playback): its header is parsed already.
-    if (affines && !affines_ready_) k.affines(lane_setup(), lane_block(), groups_);
-    affines_ready_ |= affines;
-    return Status::Ok;
+    if (b == parsed_block_ && p == parsed_data_) return Status::Ok;
+    parsed_block_ = kNoParse;
   }
-  parsed_block_ = kNoParse;
   const uint32_t n = track_count_;
   if (n == 0) return Status::Ok;
   const uint64_t first_sample = (uint64_t(header_bytes_) + uint64_t(n) * kRangeRecordBytes) * 8;
@@ -197,11 +192,10 @@ Status Decoder::parse(uint32_t b, std::span<const std::byte> bytes, bool affines
     bit += uint64_t(frames) * blk.stride[lane];
   }
   if (bit > uint64_t(bytes.size()) * 8) return Status::Corrupt;
-  if (affines) k.affines(setup, blk, groups_);
+  k.affines(setup, blk, groups_);
   if (options_.keep_headers) kept_[b] = 1;
   parsed_block_ = b;
   parsed_data_ = p;
-  affines_ready_ = affines;
   return Status::Ok;
 }
 

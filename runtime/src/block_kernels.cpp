@@ -231,12 +231,12 @@ void decode_group_raw(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g,
 
 void seek_group_raw(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t g, uint32_t fa,
                     uint32_t fb) {
-  seek_groups<ScalarRaw, false>(bytes, nullptr, blk, args, g, 1, fa, fb);
+  seek_groups<ScalarRaw>(bytes, blk, args, g, 1, fa, fb);
 }
 
 void seek_lane(const BlockBytes& bytes, const LaneBlock& blk, uint32_t lane, uint32_t fa, uint32_t fb, float alpha,
                const uint32_t* rotation, float out[4]) {
-  const LaneState<ScalarRaw> st = lane_state<ScalarRaw>(nullptr, blk, lane);
+  const LaneState<ScalarRaw> st = lane_state<ScalarRaw>(blk, lane);
   const uint32_t pos = frame_bit(st, fa);
   float a[4], b[4];
   frame_value(bytes, st, pos, a);

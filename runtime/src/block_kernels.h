@@ -27,7 +27,7 @@ struct LaneSetup {
 };
 
 // Per lane, for one block: Kernels::parse writes the words but start, which follows from every lane's stride
-// in file order, and Kernels::affines (or Kernels::seek) the offsets and scales.
+// in file order, and Kernels::affines the offsets and scales.
 struct LaneBlock {
   uint32_t* rate;       // 4-bit rate index
   uint32_t* dropped;    // rebuilt component: 0..3, 3 (w) for translations and scales
@@ -68,11 +68,9 @@ struct Kernels {
                  float* rows);
   // Blends and writes every lane's value into the pose.
   void (*sample)(const SampleArgs& args);
-  // Decodes frames fa and fb (fb is fa or fa + 1) of a block and blends them straight into the pose; args.a and
-  // args.b are unused. The block has had pass 1 and its starts, and pass 2 too when `parsed`; if not, pass 2
-  // is done on the way (and stored).
-  void (*seek)(const BlockBytes& bytes, const LaneSetup& setup, const LaneBlock& block, const SampleArgs& args,
-               uint32_t fa, uint32_t fb, bool parsed);
+  // Decodes frames fa and fb (fb is fa or fa + 1) of a parsed block and blends them straight into the pose;
+  // args.a and args.b are unused.
+  void (*seek)(const BlockBytes& bytes, const LaneBlock& block, const SampleArgs& args, uint32_t fa, uint32_t fb);
 };
 
 const Kernels& kernels(Isa isa);

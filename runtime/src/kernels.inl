@@ -16,6 +16,10 @@
 namespace animz::kernels {
 namespace {
 
+// The helpers below are inlined whatever the compiler's size heuristics say: one called out of line passes its
+// lane vectors through memory, which costs more than its work (a seek took 1.5x as long when frame_value was).
+#define ANIMZ_INLINE ANIMZ_TARGET inline __attribute__((always_inline))
+
 // Two lane vectors side by side, over consecutive lanes of the per-lane tables (not of block buffer rows,
 // where a group's next lanes are a component away). Parsing a block header and seeking are long chains of
 // dependent operations per lane; going through two vectors op by op interleaves two independent chains,
@@ -102,7 +106,7 @@ struct Pair {
 // Stored component k of lanes [l, l + O::W) is clip range component k + 1 once past the dropped one. (A function,
 // not a lambda: a lambda would not be compiled for ANIMZ_TARGET.)
 template <class O>
-ANIMZ_TARGET inline typename O::F clip_range(const float* const* table, uint32_t l, uint32_t k, typename O::I dropped) {
+ANIMZ_INLINE typename O::F clip_range(const float* const* table, uint32_t l, uint32_t k, typename O::I dropped) {
   return O::blendf(O::loadf(table[k] + l), O::loadf(table[k + 1] + l), O::cmpgti(O::seti(k + 1), dropped));
 }
 
@@ -110,7 +114,7 @@ ANIMZ_TARGET inline typename O::F clip_range(const float* const* table, uint32_t
 // words, bytes 0-3 and 2-5), and from them each component's bits (as its mask), their offsets in a frame and the
 // frame's stride. Returns whether one of the lanes stores raw float32 samples.
 template <class O>
-ANIMZ_TARGET inline bool parse_bits(const BlockBytes& bytes, const LaneSetup& s, const LaneBlock& blk, uint32_t l) {
+ANIMZ_INLINE bool parse_bits(const BlockBytes& bytes, const LaneSetup& s, const LaneBlock& blk, uint32_t l) {
   using F = typename O::F;
   using I = typename O::I;
   const uint8_t* p = bytes.data;
@@ -154,8 +158,7 @@ ANIMZ_TARGET inline bool parse_bits(const BlockBytes& bytes, const LaneSetup& s,
 // Pass 2, lanes [l, l + O::W): each component's affine, value = offset + scale * q, from pass 1's fields
 // (detail::block_affine and detail::constant_affine).
 template <class O>
-ANIMZ_TARGET inline void lane_affines(const LaneSetup& s, const LaneBlock& blk, uint32_t l, typename O::F offset[3],
-                                      typename O::F scale[3]) {
+ANIMZ_INLINE void parse_affines(const LaneSetup& s, const LaneBlock& blk, uint32_t l) {
   using F = typename O::F;
   using I = typename O::I;
   const I dropped = O::loadi(blk.dropped + l);
@@ -185,15 +188,9 @@ ANIMZ_TARGET inline void lane_affines(const LaneSetup& s, const LaneBlock& blk, 
     // 1 / (2^bits - 1) divided out: the same correctly rounded quotient as detail::kInverseLevels. The
     // divisor is kept non-zero so that no lane raises a division-by-zero exception an engine may trap.
     const F levels = O::cvtf(O::blendi(mask, O::seti(1), no_bits));
-    offset[k] = off;
-    scale[k] = O::blendf(O::mul(O::mul(cext, bext), O::div(O::setf(1.0f), levels)), zero, no_bits);
+    O::storef(blk.offset[k] + l, off);
+    O::storef(blk.scale[k] + l, O::blendf(O::mul(O::mul(cext, bext), O::div(O::setf(1.0f), levels)), zero, no_bits));
   }
-}
-
-template <class O>
-ANIMZ_TARGET inline void store_affines(const LaneBlock& blk, uint32_t l, const typename O::F offset[3],
-                                       const typename O::F scale[3]) {
-  for (uint32_t k = 0; k < 3; ++k) O::storef(blk.offset[k] + l, offset[k]), O::storef(blk.scale[k] + l, scale[k]);
 }
 
 // What decoding lanes [l, l + O::W) of a parsed block needs, loaded once for all the frames it decodes.
@@ -205,19 +202,16 @@ struct LaneState {
   typename O::I d0, d1, d2, d3, d01;  // dropped component 0, 1, 2, 3, and 0 or 1
 };
 
-// From the tables, or with kParse computing the affines (pass 2 of the header parse) on the way and storing them.
-template <class O, bool kParse = false>
-ANIMZ_TARGET inline LaneState<O> lane_state(const LaneSetup* setup, const LaneBlock& blk, uint32_t l) {
+template <class O>
+ANIMZ_INLINE LaneState<O> lane_state(const LaneBlock& blk, uint32_t l) {
   LaneState<O> st;
   st.split = O::split_setup(O::loadi(blk.prefix[0] + l), O::loadi(blk.prefix[1] + l));
   st.stride = O::loadi(blk.stride + l);
   st.start = O::loadi(blk.start + l);
-  for (uint32_t k = 0; k < 3; ++k) st.mask[k] = O::loadi(blk.mask[k] + l);
-  if constexpr (kParse) {
-    lane_affines<O>(*setup, blk, l, st.offset, st.scale);
-    store_affines<O>(blk, l, st.offset, st.scale);
-  } else {
-    for (uint32_t k = 0; k < 3; ++k) st.offset[k] = O::loadf(blk.offset[k] + l), st.scale[k] = O::loadf(blk.scale[k] + l);
+  for (uint32_t k = 0; k < 3; ++k) {
+    st.mask[k] = O::loadi(blk.mask[k] + l);
+    st.offset[k] = O::loadf(blk.offset[k] + l);
+    st.scale[k] = O::loadf(blk.scale[k] + l);
   }
   const typename O::I dropped = O::loadi(blk.dropped + l);
   st.d0 = O::cmpeqi(dropped, O::seti(0)), st.d1 = O::cmpeqi(dropped, O::seti(1));
@@ -228,7 +222,7 @@ ANIMZ_TARGET inline LaneState<O> lane_state(const LaneSetup* setup, const LaneBl
 
 // The first sample bit of frame f.
 template <class O>
-ANIMZ_TARGET inline typename O::I frame_bit(const LaneState<O>& st, uint32_t f) {
+ANIMZ_INLINE typename O::I frame_bit(const LaneState<O>& st, uint32_t f) {
   typename O::I pos = st.start;
   for (uint32_t i = 0; i < f; ++i) pos = O::addi(pos, st.stride);
   return pos;
@@ -238,7 +232,7 @@ ANIMZ_TARGET inline typename O::I frame_bit(const LaneState<O>& st, uint32_t f) 
 // bit, which hold all three components, at most 48 bits past a shift of at most 7; ScalarRaw reads each
 // component on its own instead), split it into the components, dequantise and rebuild the dropped one.
 template <class O>
-ANIMZ_TARGET inline void frame_value(const BlockBytes& bytes, const LaneState<O>& st, typename O::I pos,
+ANIMZ_INLINE void frame_value(const BlockBytes& bytes, const LaneState<O>& st, typename O::I pos,
                                      typename O::F out[4]) {
   using F = typename O::F;
   typename O::I q[3];
@@ -260,9 +254,9 @@ ANIMZ_TARGET inline void frame_value(const BlockBytes& bytes, const LaneState<O>
 
 // Frames [f0, f1) of lanes [sub, sub + O::W) of group g, written as component-major rows.
 template <class O>
-ANIMZ_TARGET inline void decode_lanes(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g, uint32_t groups,
+ANIMZ_INLINE void decode_lanes(const BlockBytes& bytes, const LaneBlock& blk, uint32_t g, uint32_t groups,
                                       uint32_t sub, uint32_t f0, uint32_t f1, float* rows) {
-  const LaneState<O> st = lane_state<O>(nullptr, blk, g * lanes::kWidth + sub);
+  const LaneState<O> st = lane_state<O>(blk, g * lanes::kWidth + sub);
   typename O::I pos = frame_bit(st, f0);
   float* row = rows + (size_t(f0) * groups + g) * lanes::kRowFloats + sub;
   for (uint32_t f = f0; f < f1; ++f, row += size_t(groups) * lanes::kRowFloats) {
@@ -282,7 +276,7 @@ ANIMZ_TARGET void decode_group(const BlockBytes& bytes, const LaneBlock& blk, ui
 // Lanes [l, l + O::W) of a pose from their values at two frames: nlerp on the shortest path for rotations,
 // lerp for vectors (w unused).
 template <class O>
-ANIMZ_TARGET inline void blend(const typename O::F a[4], const typename O::F b_in[4], float t, uint32_t l,
+ANIMZ_INLINE void blend(const typename O::F a[4], const typename O::F b_in[4], float t, uint32_t l,
                                const uint32_t* rotation_mask, typename O::F out[4]) {
   using F = typename O::F;
   using I = typename O::I;
@@ -299,7 +293,7 @@ ANIMZ_TARGET inline void blend(const typename O::F a[4], const typename O::F b_i
 
 // Lanes [l, l + O::W) of a pose from two block buffers' rows.
 template <class O>
-ANIMZ_TARGET inline void blend_lanes(const SampleArgs& args, uint32_t l, typename O::F out[4]) {
+ANIMZ_INLINE void blend_lanes(const SampleArgs& args, uint32_t l, typename O::F out[4]) {
   const size_t at = size_t(l / lanes::kWidth) * lanes::kRowFloats + l % lanes::kWidth;
   typename O::F a[4], b[4];
   for (uint32_t c = 0; c < 4; ++c) a[c] = O::loadf(args.a + at + c * lanes::kWidth), b[c] = O::loadf(args.b + at + c * lanes::kWidth);
@@ -320,11 +314,7 @@ ANIMZ_TARGET void parse_all(const BlockBytes& bytes, const LaneSetup& setup, con
 // Pass 2 over every lane, into the tables.
 template <class O>
 ANIMZ_TARGET void affines_all(const LaneSetup& setup, const LaneBlock& blk, uint32_t groups) {
-  for (uint32_t l = 0; l < groups * lanes::kWidth; l += O::W) {
-    typename O::F offset[3], scale[3];
-    lane_affines<O>(setup, blk, l, offset, scale);
-    store_affines<O>(blk, l, offset, scale);
-  }
+  for (uint32_t l = 0; l < groups * lanes::kWidth; l += O::W) parse_affines<O>(setup, blk, l);
 }
 
 template <class O>
@@ -339,14 +329,14 @@ ANIMZ_TARGET void decode_all(const BlockBytes& bytes, const LaneBlock& blk, uint
 }
 
 // Groups [g, g + count) of a pose straight from a parsed block's frames fa and fb (fb is fa or fa + 1), with
-// no block buffer between; with kParse the block has had pass 1 of its parse only, and pass 2 is done here.
-template <class O, bool kParse>
-ANIMZ_TARGET void seek_groups(const BlockBytes& bytes, const LaneSetup* setup, const LaneBlock& blk, const SampleArgs& args,
-                              uint32_t g, uint32_t count, uint32_t fa, uint32_t fb) {
+// no block buffer between.
+template <class O>
+ANIMZ_TARGET void seek_groups(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t g,
+                              uint32_t count, uint32_t fa, uint32_t fb) {
   for (uint32_t sub = 0; sub < count * lanes::kWidth; sub += O::W) {
     const uint32_t l = g * lanes::kWidth + sub;
     if (l >= args.lanes) return;
-    const LaneState<O> st = lane_state<O, kParse>(setup, blk, l);
+    const LaneState<O> st = lane_state<O>(blk, l);
     const typename O::I pos = frame_bit(st, fa);
     typename O::F a[4], b[4], v[4];
     frame_value(bytes, st, pos, a);
@@ -358,37 +348,21 @@ ANIMZ_TARGET void seek_groups(const BlockBytes& bytes, const LaneSetup* setup, c
 
 // Two groups at a time where neither holds raw lanes: a seek is one long chain of dependent operations per
 // group, and interleaving two lets the CPU overlap them.
-template <class O, bool kParse>
-ANIMZ_TARGET void seek_all(const BlockBytes& bytes, const LaneSetup* setup, const LaneBlock& blk, const SampleArgs& args,
-                           uint32_t fa, uint32_t fb) {
+template <class O>
+ANIMZ_TARGET void seek_all(const BlockBytes& bytes, const LaneBlock& blk, const SampleArgs& args, uint32_t fa,
+                           uint32_t fb) {
   for (uint32_t g = 0; g < args.groups;) {
     if (blk.raw[g]) {
-      if constexpr (kParse) {
-        for (uint32_t sub = 0; sub < lanes::kWidth; sub += O::W) {
-          typename O::F offset[3], scale[3];
-          lane_affines<O>(*setup, blk, g * lanes::kWidth + sub, offset, scale);
-          store_affines<O>(blk, g * lanes::kWidth + sub, offset, scale);
-        }
-      }
       seek_group_raw(bytes, blk, args, g, fa, fb);
       ++g;
     } else if (g + 1 < args.groups && !blk.raw[g + 1]) {
-      seek_groups<Pair<O>, kParse>(bytes, setup, blk, args, g, 2, fa, fb);
+      seek_groups<Pair<O>>(bytes, blk, args, g, 2, fa, fb);
       g += 2;
     } else {
-      seek_groups<O, kParse>(bytes, setup, blk, args, g, 1, fa, fb);
+      seek_groups<O>(bytes, blk, args, g, 1, fa, fb);
       ++g;
     }
   }
-}
-
-template <class O>
-ANIMZ_TARGET void seek_stored(const BlockBytes& bytes, const LaneSetup& setup, const LaneBlock& blk, const SampleArgs& args,
-                              uint32_t fa, uint32_t fb, bool parsed) {
-  if (parsed)
-    seek_all<O, false>(bytes, &setup, blk, args, fa, fb);
-  else
-    seek_all<O, true>(bytes, &setup, blk, args, fa, fb);
 }
 
 template <class O>
@@ -401,7 +375,7 @@ ANIMZ_TARGET void sample_all(const SampleArgs& a) {
 }
 
 template <class O>
-constexpr Kernels kernel_set{&parse_all<O>, &affines_all<O>, &decode_all<O>, &sample_all<O>, &seek_stored<O>};
+constexpr Kernels kernel_set{&parse_all<O>, &affines_all<O>, &decode_all<O>, &sample_all<O>, &seek_all<O>};
 
 }  // namespace
 }  // namespace animz::kernels

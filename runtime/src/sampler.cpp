@@ -193,7 +193,7 @@ void write_lane(uint32_t sub_track, const float v[4], Transform& out) {
 }  // namespace
 
 Status Sampler::parse(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p,
-                      uint32_t& fa, uint32_t& fb, bool affines) const {
+                      uint32_t& fa, uint32_t& fb) const {
   const ClipView& clip = decoder.clip_;
   if (decoder.track_count_ != lanes_ || decoder.groups_ != groups_ || clip.joint_count() != base_.size() ||
       b >= clip.block_count())
@@ -202,22 +202,20 @@ Status Sampler::parse(Decoder& decoder, uint32_t b, std::span<const std::byte> b
   if (p.frame_a < first || p.frame_b < p.frame_a || p.frame_b - p.frame_a > 1 || p.frame_b - first >= frames)
     return Status::BadArgument;
   fa = p.frame_a - first, fb = p.frame_b - first;
-  return decoder.parse(b, bytes, affines);
+  return decoder.parse(b, bytes);
 }
 
 Status Sampler::sample_block(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p,
                              std::span<Transform> out) const {
   if (out.size() != base_.size()) return Status::BadArgument;
   uint32_t fa = 0, fb = 0;
-  // Pass 2 of the header parse, the affines, is done by the seek kernel on the way, lane vector by lane vector.
-  if (Status s = parse(decoder, b, bytes, p, fa, fb, false); s != Status::Ok) return s;
+  if (Status s = parse(decoder, b, bytes, p, fa, fb); s != Status::Ok) return s;
   write_base(out);
   if (lanes_ == 0) return Status::Ok;
   const kernels::SampleArgs args{nullptr, nullptr, p.alpha, groups_, lanes_, rotation_.data(), offsets_.data(),
                                  reinterpret_cast<std::byte*>(out.data())};
   kernels::kernels(isa_).seek({reinterpret_cast<const uint8_t*>(bytes.data()), uint32_t(bytes.size())},
-                              decoder.lane_setup(), decoder.lane_block(), args, fa, fb, decoder.affines_ready());
-  decoder.affines_ready_ = true;
+                              decoder.lane_block(), args, fa, fb);
   return Status::Ok;
 }
 
@@ -225,7 +223,7 @@ Status Sampler::sample_block_joint(Decoder& decoder, uint32_t b, std::span<const
                                    uint32_t joint, Transform& out) const {
   if (joint >= base_.size()) return Status::BadArgument;
   uint32_t fa = 0, fb = 0;
-  if (Status s = parse(decoder, b, bytes, p, fa, fb, true); s != Status::Ok) return s;
+  if (Status s = parse(decoder, b, bytes, p, fa, fb); s != Status::Ok) return s;
   write_base_joint(joint, out);
   const kernels::BlockBytes bb{reinterpret_cast<const uint8_t*>(bytes.data()), uint32_t(bytes.size())};
   const kernels::LaneBlock blk = decoder.lane_block();

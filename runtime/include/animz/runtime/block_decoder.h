@@ -123,11 +123,10 @@ class Decoder {
  private:
   friend class Sampler;
   friend struct inspect::Access;  // inspect::block_rates
-  Status parse(uint32_t b, std::span<const std::byte> bytes, bool affines = true);
+  Status parse(uint32_t b, std::span<const std::byte> bytes);
   // The per-lane state parse() fills, and the clip's that it reads.
   kernels::LaneBlock lane_block();
   kernels::LaneSetup lane_setup() const;
-  bool affines_ready() const { return options_.keep_headers || affines_ready_; }
 
   ClipView clip_;
   DecoderOptions options_;
@@ -147,7 +146,6 @@ class Decoder {
   static constexpr uint32_t kNoParse = 0xffffffffu;
   uint32_t parsed_block_ = kNoParse;
   const uint8_t* parsed_data_ = nullptr;
-  bool affines_ready_ = false;  // the parsed block's offsets and scales are in the tables (parse pass 2)
 };
 
 }  // namespace animz

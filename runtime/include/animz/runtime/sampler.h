@@ -109,9 +109,9 @@ class Sampler {
   struct Run {
     uint32_t offset, size;
   };
-  // Parses block b for sample_block: the frames of p within it, or BadArgument. `affines`: as Decoder::parse.
+  // Parses block b for sample_block: the frames of p within it, or BadArgument.
   Status parse(Decoder& decoder, uint32_t b, std::span<const std::byte> bytes, const SamplePoint& p, uint32_t& fa,
-               uint32_t& fb, bool affines) const;
+               uint32_t& fb) const;
 
   std::vector<Transform> base_;
   std::vector<uint32_t> offsets_;      // per lane: byte offset of its value in a pose
