@@ -293,7 +293,7 @@ TEST_CASE("bit-exact decoding: DropW, page-aligned and extreme-threshold files")
   check_bit_exact(coarse);
 }
 
-TEST_CASE("bit-exact decoding: a 7-byte block, a lane group of one track, and groups of mixed kinds") {
+TEST_CASE("bit-exact decoding: a 7-byte block, blocks of records only, a lane group of one track, and groups of mixed kinds") {
   // One joint turning once per block and holding still within it: every block is its 1-byte header and one
   // 6-byte range record, padded to 8 bytes.
   const Clip cmu = frames(clip_of(kBvh0101), 0, 48);
@@ -314,6 +314,21 @@ TEST_CASE("bit-exact decoding: a 7-byte block, a lane group of one track, and gr
   }
   check_bit_exact(steps, bare);
   check_bit_exact(steps);
+
+  // Six joints held still within each block: the blocks are their header and records, under the 48 bytes from
+  // which the AVX2 parse reads a lane vector's 8 records, so the last one ending the file takes the bounded
+  // 8-byte loads instead (AddressSanitizer sees a read past it).
+  Clip held = first_joints(cmu, 6);
+  for (uint32_t f = 0; f < held.frame_count; ++f)
+    for (uint32_t j = 0; j < 6; ++j) held.at(f, j) = cmu.at(f / 16 * 16, j);
+  {
+    Decoded d;
+    compress_into(d, held, bare);
+    const uint32_t last = d.view.block_count() - 1;
+    CHECK(d.view.block_range(last).size >= 8);
+    CHECK(d.view.block_range(last).size < 48);
+  }
+  check_bit_exact(held, bare);
 
   // The CMU root moves and turns: its rotation and translation share a lane group.
   check_bit_exact(first_joints(cmu, 1));

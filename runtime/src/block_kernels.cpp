@@ -240,7 +240,10 @@ void seek_lane(const BlockBytes& bytes, const LaneBlock& blk, uint32_t lane, uin
   const uint32_t pos = frame_bit(st, fa);
   float a[4], b[4];
   frame_value(bytes, st, pos, a);
-  frame_value(bytes, st, fb == fa ? pos : pos + st.stride, b);
+  if (fb == fa)
+    for (uint32_t c = 0; c < 4; ++c) b[c] = a[c];
+  else
+    frame_value(bytes, st, pos + st.stride, b);
   blend<ScalarRaw>(a, b, alpha, lane, rotation, out);
 }
 

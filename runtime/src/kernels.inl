@@ -340,7 +340,10 @@ ANIMZ_TARGET void seek_groups(const BlockBytes& bytes, const LaneBlock& blk, con
     const typename O::I pos = frame_bit(st, fa);
     typename O::F a[4], b[4], v[4];
     frame_value(bytes, st, pos, a);
-    frame_value(bytes, st, fb == fa ? pos : O::addi(pos, st.stride), b);
+    if (fb == fa)  // a pose on a frame: blended with itself, as Sampler::sample does, but decoded once
+      for (uint32_t c = 0; c < 4; ++c) b[c] = a[c];
+    else
+      frame_value(bytes, st, O::addi(pos, st.stride), b);
     blend<O>(a, b, args.alpha, l, args.rotation, v);
     O::scatter(args.pose, args.offset, l, args.rotation, args.lanes, v[0], v[1], v[2], v[3]);
   }
