@@ -22,10 +22,15 @@ Status ClipSampler::init(const ClipView& clip, const DecoderOptions& options, st
   return Status::Ok;
 }
 
+// Whether b holds frame in its block decoded whole (a seek leaves single frames in the buffers).
+inline bool ClipSampler::whole(const BlockBuffer& b, uint32_t frame) const {
+  return b.holds(frame) && b.valid_frames() == BlockBuffer::frame_mask(0, clip().block_frames(b.block()));
+}
+
 Status ClipSampler::load(uint32_t frame, const BlockBuffer*& out) {
   for (uint32_t i = 0; i < 2; ++i) {
     const BlockBuffer& b = buffers_[i];
-    if (b.holds(frame) && b.valid_frames() == BlockBuffer::frame_mask(0, clip().block_frames(b.block()))) {
+    if (whole(b, frame)) {
       victim_ = i ^ 1u;  // never evict the block just used: a pose may need it and the next one together
       out = &b;
       return Status::Ok;
@@ -42,7 +47,14 @@ Status ClipSampler::load(uint32_t frame, const BlockBuffer*& out) {
   return Status::Ok;
 }
 
-Status ClipSampler::load(uint32_t frame_a, const BlockBuffer*& a, const BlockBuffer*& b, uint32_t frame_b) {
+// Inline, with the most common pose first: both frames in the block the last pose used (the loop in
+// load(frame) would find it too, and leave victim_ as it is). At most one buffer holds a block whole.
+inline Status ClipSampler::load(uint32_t frame_a, const BlockBuffer*& a, const BlockBuffer*& b, uint32_t frame_b) {
+  const BlockBuffer& last = buffers_[victim_ ^ 1u];
+  if (whole(last, frame_a) && last.holds(frame_b)) {
+    a = b = &last;
+    return Status::Ok;
+  }
   if (Status s = load(frame_a, a); s != Status::Ok) return s;
   if (a->holds(frame_b)) {  // most poses: both frames in one block
     b = a;

@@ -42,6 +42,7 @@ class ClipSampler {
   const Sampler& sampler() const { return sampler_; }
 
  private:
+  bool whole(const BlockBuffer& b, uint32_t frame) const;
   Status load(uint32_t frame, const BlockBuffer*& out);
   // The buffers holding frame_a and frame_b (the same one when a block holds both).
   Status load(uint32_t frame_a, const BlockBuffer*& a, const BlockBuffer*& b, uint32_t frame_b);
