@@ -15,9 +15,11 @@ using namespace format;
 namespace {
 
 // The rows of Decoder's per-lane tables.
-enum SetupWord : uint32_t { kRateBit, kDropBit, kDropMask, kRecordBit, kValid, kSetupWords };
+// kRecord0 and kRecord1 are not the clip's but the header parse's: the range records pass 1 reads for pass 2, in
+// one set of rows whatever keep_headers keeps.
+enum SetupWord : uint32_t { kRateBit, kDropBit, kDropMask, kRecordBit, kValid, kRecord0, kRecord1, kSetupWords };
 enum BlockWord : uint32_t {
-  kRate, kDropped, kStride, kPrefix0, kPrefix1, kMask0, kMask1, kMask2, kRecord0, kRecord1, kStart, kBlockWords
+  kRate, kDropped, kStride, kPrefix0, kPrefix1, kMask0, kMask1, kMask2, kStart, kBlockWords
 };
 constexpr uint32_t kSetupFloats = 8;  // clip min and extent of 4 components
 constexpr uint32_t kBlockFloats = 6;  // offset and scale of 3 components
@@ -27,13 +29,13 @@ constexpr uint32_t kMaxBlockBytes = 1u << 28;
 using lanes::table_width;
 
 // The per-block rows as the kernels see them; width = table_width(groups).
-kernels::LaneBlock lane_rows(uint32_t* words, float* floats, uint8_t* raw, uint32_t width) {
+kernels::LaneBlock lane_rows(uint32_t* words, float* floats, uint8_t* raw, uint32_t* records, uint32_t width) {
   return {words + kRate * width,
           words + kDropped * width,
           words + kStride * width,
           {words + kPrefix0 * width, words + kPrefix1 * width},
           {words + kMask0 * width, words + kMask1 * width, words + kMask2 * width},
-          {words + kRecord0 * width, words + kRecord1 * width},
+          {records, records + width},
           {floats, floats + 2 * width, floats + 4 * width},
           {floats + width, floats + 3 * width, floats + 5 * width},
           words + kStart * width,
@@ -145,7 +147,7 @@ kernels::LaneBlock Decoder::lane_block() {
   const uint32_t width = table_width(groups_);
   return lane_rows(block_words_.data() + size_t(slot_) * kBlockWords * width,
                    block_floats_.data() + size_t(slot_) * kBlockFloats * width, raw_.data() + size_t(slot_) * groups_,
-                   width);
+                   setup_words_.data() + kRecord0 * width, width);
 }
 
 kernels::LaneSetup Decoder::lane_setup() const {
