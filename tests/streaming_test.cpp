@@ -835,7 +835,10 @@ std::vector<std::byte> cinematic_file(const std::string& path, uint32_t step) {
 TEST_CASE("streaming: a 20-minute cinematic plays from a streamed file, exact at every frame, resident memory "
           "bounded by header + block index + ring") {
   const uint32_t step = kSanitized ? 4 : 1;
-  const std::string path = "streaming_cinematic_" + std::to_string(120 / step) + "hz.animz";
+  // A cache kept in the temporary folder, not the working directory: run from a checkout, the 37 MB file was
+  // once committed by mistake. It is checked before use and rewritten atomically, so runs may share it.
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("animz_streaming_cinematic_" + std::to_string(120 / step) + "hz.animz")).string();
   const std::vector<std::byte> bytes = cinematic_file(path, step);
   Reference ref(bytes);
   const ClipView& v = ref.view;
