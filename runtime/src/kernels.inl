@@ -21,8 +21,8 @@ namespace {
 #define ANIMZ_INLINE ANIMZ_TARGET inline __attribute__((always_inline))
 
 // Two lane vectors side by side, over consecutive lanes of the per-lane tables (not of block buffer rows,
-// where a group's next lanes are a component away). Parsing a block header and seeking are long chains of
-// dependent operations per lane; going through two vectors op by op interleaves two independent chains,
+// where a group's next lanes are a component away). A seek is a long chain of dependent operations per lane;
+// going through two vectors op by op interleaves two independent chains,
 // which the CPU overlaps.
 template <class O>
 struct Pair {
@@ -98,10 +98,9 @@ struct Pair {
   }
 };
 
-// A block header is parsed in two passes over the lanes, each a short chain of operations per lane vector whose
-// iterations are independent, so the CPU overlaps them (one pass doing it all is one long chain per vector, with
-// more live values than registers). The first pass gives what the lanes' first sample bits follow from (the
-// decoder sums them in file order), the second each component's affine.
+// A block header is parsed in two passes over the lane vectors: the first gives what the lanes' first sample bits
+// follow from (the decoder sums them in file order), the second each component's affine. Measured as fast as
+// one pass doing both (docs/performance.md), and each reads as one step of detail/quantize.h.
 
 // Stored component k of lanes [l, l + O::W) is clip range component k + 1 once past the dropped one. (A function,
 // not a lambda: a lambda would not be compiled for ANIMZ_TARGET.)
