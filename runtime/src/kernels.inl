@@ -34,9 +34,7 @@ struct Pair {
     typename O::I a, b;
   };
   ANIMZ_TARGET static F loadf(const float* p) { return {O::loadf(p), O::loadf(p + O::W)}; }
-  ANIMZ_TARGET static void storef(float* p, F v) { O::storef(p, v.a), O::storef(p + O::W, v.b); }
   ANIMZ_TARGET static I loadi(const uint32_t* p) { return {O::loadi(p), O::loadi(p + O::W)}; }
-  ANIMZ_TARGET static void storei(uint32_t* p, I v) { O::storei(p, v.a), O::storei(p + O::W, v.b); }
   ANIMZ_TARGET static F setf(float v) { return {O::setf(v), O::setf(v)}; }
   ANIMZ_TARGET static I seti(uint32_t v) { return {O::seti(v), O::seti(v)}; }
   ANIMZ_TARGET static F add(F x, F y) { return {O::add(x.a, y.a), O::add(x.b, y.b)}; }
@@ -46,37 +44,13 @@ struct Pair {
   ANIMZ_TARGET static I cmpgtf(F x, F y) { return {O::cmpgtf(x.a, y.a), O::cmpgtf(x.b, y.b)}; }
   ANIMZ_TARGET static F blendf(F x, F y, I m) { return {O::blendf(x.a, y.a, m.a), O::blendf(x.b, y.b, m.b)}; }
   ANIMZ_TARGET static F cvtf(I x) { return {O::cvtf(x.a), O::cvtf(x.b)}; }
-  ANIMZ_TARGET static I casti(F x) { return {O::casti(x.a), O::casti(x.b)}; }
   ANIMZ_TARGET static I addi(I x, I y) { return {O::addi(x.a, y.a), O::addi(x.b, y.b)}; }
-  ANIMZ_TARGET static I subi(I x, I y) { return {O::subi(x.a, y.a), O::subi(x.b, y.b)}; }
   ANIMZ_TARGET static I andi(I x, I y) { return {O::andi(x.a, y.a), O::andi(x.b, y.b)}; }
-  template <int N>
-  ANIMZ_TARGET static I srli(I x) {
-    return {O::template srli<N>(x.a), O::template srli<N>(x.b)};
-  }
   ANIMZ_TARGET static I cmpeqi(I x, I y) { return {O::cmpeqi(x.a, y.a), O::cmpeqi(x.b, y.b)}; }
-  ANIMZ_TARGET static I cmpgti(I x, I y) { return {O::cmpgti(x.a, y.a), O::cmpgti(x.b, y.b)}; }
-  ANIMZ_TARGET static I maxi(I x, I y) { return {O::maxi(x.a, y.a), O::maxi(x.b, y.b)}; }
-  ANIMZ_TARGET static I blendi(I x, I y, I m) { return {O::blendi(x.a, y.a, m.a), O::blendi(x.b, y.b, m.b)}; }
-  ANIMZ_TARGET static I masks(I bits) { return {O::masks(bits.a), O::masks(bits.b)}; }
-  ANIMZ_TARGET static bool any(I m) { return O::any(m.a) || O::any(m.b); }
-  ANIMZ_TARGET static I extract(const uint8_t* p, uint32_t size, I pos, I mask) {
-    return {O::extract(p, size, pos.a, mask.a), O::extract(p, size, pos.b, mask.b)};
-  }
-  ANIMZ_TARGET static I fields(const uint8_t* p, uint32_t size, const uint32_t* bit, uint32_t l, I mask) {
-    return {O::fields(p, size, bit, l, mask.a), O::fields(p, size, bit, l + O::W, mask.b)};
-  }
-  ANIMZ_TARGET static void records(const BlockBytes& bytes, I pos, I& lo, I& hi) {
-    O::records(bytes, pos.a, lo.a, hi.a);
-    O::records(bytes, pos.b, lo.b, hi.b);
-  }
-  // What frame decoding and blending use besides.
   static constexpr bool kReadsRaw = O::kReadsRaw;
   ANIMZ_TARGET static F sub(F x, F y) { return {O::sub(x.a, y.a), O::sub(x.b, y.b)}; }
   ANIMZ_TARGET static F sqrt(F x) { return {O::sqrt(x.a), O::sqrt(x.b)}; }
-  ANIMZ_TARGET static F castf(I x) { return {O::castf(x.a), O::castf(x.b)}; }
   ANIMZ_TARGET static I ori(I x, I y) { return {O::ori(x.a, y.a), O::ori(x.b, y.b)}; }
-  ANIMZ_TARGET static I iota() { return {O::iota(), O::addi(O::iota(), O::seti(O::W))}; }
   struct Words {
     typename O::Words a, b;
   };
